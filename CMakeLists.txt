@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.25)
+project(canefollow VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(CANEFOLLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CANEFOLLOW_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+# Warnings as errors for the project's own code only (third-party headers are SYSTEM).
+set(CANEFOLLOW_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+    -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual -Wnull-dereference -Werror)
+if(CANEFOLLOW_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(apriltag REQUIRED)
+find_package(GTest REQUIRED)
+find_package(Threads REQUIRED)
+if(CANEFOLLOW_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+enable_testing()
+include(GoogleTest)
+
+# cf_library(NAME SOURCES ... DEPS ...): a library of the project, headers under include/.
+function(cf_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(cf_${name} ${ARG_SOURCES})
+  add_library(canefollow::${name} ALIAS cf_${name})
+  target_include_directories(cf_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_compile_options(cf_${name} PRIVATE ${CANEFOLLOW_WARNINGS})
+  target_link_libraries(cf_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+endfunction()
+
+# cf_test(NAME SOURCES ... DEPS ...): a GoogleTest program registered with CTest.
+function(cf_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${CANEFOLLOW_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    CANEFOLLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CANEFOLLOW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+# Pure algorithm libraries: no I/O.
+add_subdirectory(libs/geometry)
+add_subdirectory(libs/kinematics)
+add_subdirectory(libs/protocol)
+add_subdirectory(libs/perception)
+add_subdirectory(libs/fusion)
+add_subdirectory(libs/control)
+# Configuration (YAML in, validated structs out).
+add_subdirectory(libs/config)
+# Firmware core: portable, no heap, no exceptions.
+add_subdirectory(firmware)
+# Backends behind the one seam.
+add_subdirectory(backends/serial)
+add_subdirectory(backends/sim)
+# The following loop, shared by the robot and the simulator.
+add_subdirectory(runtime)
+# Programs.
+add_subdirectory(apps/canefollow)
+add_subdirectory(apps/canefollow-mcu)
+if(CANEFOLLOW_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,196 @@
+#pragma once
+// The robot configuration: plain aggregates with the paper robot's values as defaults.
+// Loading (config_yaml.hpp) fills and validates them; every key of spec/interfaces.md
+// ("The robot configuration") exists here. Units are in the names; angles in degrees and
+// times in milliseconds only where the key says so, SI everywhere else.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "canefollow/geometry/geometry.hpp"
+
+namespace canefollow {
+
+/// The whole pipeline's method (spec/system.md section 5).
+enum class Method { kPaper, kImproved };
+/// Which side of the user the robot walks on.
+enum class Side { kRight, kLeft };
+/// A finer switch: `auto` follows the top-level `method` (on for improved, off for paper).
+enum class Switch { kAuto, kOff, kOn };
+
+inline bool resolve(Switch s, Method m) {
+  return s == Switch::kOn || (s == Switch::kAuto && m == Method::kImproved);
+}
+
+struct CameraConfig {
+  std::string name;
+  int width = 640;
+  int height = 480;
+  double fx = 420.0;
+  double fy = 420.0;
+  double cx = 319.5;
+  double cy = 239.5;
+  std::array<double, 5> distortion{};  // OpenCV [k1, k2, p1, p2, k3]
+  Vec3 xyz_m = Vec3::Zero();           // X_body_cam translation
+  Vec3 rpy_deg = Vec3::Zero();         // X_body_cam rotation, R = Rz(yaw) Ry(pitch) Rx(roll)
+  Pose3 X_body_cam() const {
+    return pose_from_xyz_rpy(xyz_m, Vec3(deg_to_rad(rpy_deg.x()), deg_to_rad(rpy_deg.y()),
+                                         deg_to_rad(rpy_deg.z())));
+  }
+};
+
+struct TagsConfig {
+  std::string family = "tag36h11";
+  double size_m = 0.040;  // edge of the black square (the AprilTag library's `tagsize`)
+  std::vector<int> left_ids{0, 1};   // t0, t1 on the left calf (eq. 3, eq. 4)
+  std::vector<int> right_ids{2, 3};  // t2, t3 on the right calf
+};
+
+struct DetectorConfig {
+  double decimate = 1.0;       // apriltag quad_decimate
+  double blur_sigma = 0.0;     // apriltag quad_sigma
+  int threads = 1;             // apriltag nthreads
+  bool refine_edges = true;    // apriltag refine_edges
+  double sharpening = 0.25;    // apriltag decode_sharpening
+  int max_hamming = 1;         // detections with more corrected bits are dropped
+  double min_decision_margin = 20.0;
+};
+
+struct AttachmentConfig {
+  double l_t_m = 0.0225;  // eqs. 3-4, l_t
+  double d_t_m = 0.050;   // eqs. 3-4, d_t
+};
+
+struct PersonConfig {
+  double calf_radius_m = 0.050;  // eqs. 3-4, l_l
+};
+
+struct RangeConfig {
+  double min = 0.0;
+  double max = 0.0;
+  bool contains(double v) const { return v >= min && v <= max; }
+};
+
+/// Detection region R1 (eq. 2), a box in the body frame. Like control.target, y is given
+/// for `side: right` (user on the robot's left, +y) and mirrored for `side: left`.
+struct DetectionRegionConfig {
+  RangeConfig x_m{-0.40, 1.20};
+  RangeConfig y_m{0.10, 1.10};
+  RangeConfig z_m{0.10, 0.60};
+};
+
+struct KalmanConfig {
+  double accel_noise_mps2 = 4.0;          // white-acceleration process noise (x, y)
+  double yaw_accel_noise_radps2 = 25.0;   // for theta
+  double meas_noise_m = 0.004;            // per-axis position noise of one leg fix
+  double meas_noise_deg = 3.0;            // heading noise of one leg fix
+  double gate_chi2 = 16.27;               // chi-square (3 dof, p = 0.001) innovation gate
+  double max_predict_s = 0.4;             // beyond this a leg is held, not extrapolated
+};
+
+struct FusionConfig {
+  double delta1_ms = 100.0;          // eq. 10, delta1: the user has stopped
+  double delta2_ms = 60.0;           // eq. 10, delta2: recent enough to extrapolate
+  double standing_width_m = 0.20;    // eq. 10, d
+  Switch joint_solve = Switch::kAuto;     // one pose solve per leg over all corners and cameras
+  Switch circular_mean = Switch::kAuto;   // circular instead of arithmetic angle means
+  Switch reject_flip = Switch::kAuto;     // reject the wrong one of the two IPPE solutions
+  Switch kalman = Switch::kAuto;          // per-leg constant-velocity Kalman filter
+  KalmanConfig kf;
+};
+
+struct FilterConfig {
+  int order = 2;            // Butterworth order
+  double cutoff_hz = 6.0;   // must be below rate_hz / 2 (the paper's 100 Hz at 120 Hz is not)
+};
+
+struct PidAxisConfig {
+  double kp = 0.0;
+  double ki = 0.0;
+  double kd = 0.0;
+  double d_cutoff_hz = 10.0;   // first-order filter on the derivative
+  double i_limit = 0.0;        // |integral contribution| cap (anti-windup), in output units
+  double out_limit = 0.0;      // |output| cap, in output units
+};
+
+struct TargetConfig {
+  double x_m = 0.35;
+  double y_m = 0.45;  // given for side: right; mirrored for side: left
+  double theta_deg = 0.0;
+};
+
+struct ControlConfig {
+  TargetConfig target;
+  PidAxisConfig pid_x{3.0, 0.5, 0.05, 10.0, 0.3, 2.0};
+  PidAxisConfig pid_y{3.0, 0.5, 0.05, 10.0, 0.3, 1.5};
+  PidAxisConfig pid_theta{3.0, 0.3, 0.05, 10.0, 0.5, 2.5};
+  Switch feedforward = Switch::kAuto;           // person's estimated velocity
+  Switch latency_compensation = Switch::kAuto;  // predict to when the command takes effect
+  Switch turn_coupling = Switch::kAuto;         // the shift that turning puts on the person
+  double latency_s = 0.060;                     // camera capture to wheel response
+};
+
+struct LimitsConfig {
+  double max_speed_mps = 2.0;      // |(vx, vy)|
+  double max_wz_radps = 2.5;
+  double max_accel_mps2 = 4.0;
+  double max_alpha_radps2 = 10.0;
+  double max_jerk_mps3 = 60.0;
+  double max_angular_jerk_radps3 = 150.0;
+  double stop_decel_mps2 = 1.5;    // controlled stop (person lost, person stopped)
+};
+
+struct SerialConfig {
+  std::string port = "/dev/ttyACM0";
+  int baud = 921600;
+};
+
+struct BaseConfig {
+  double wheel_radius_m = 0.076;   // 152 mm Mecanum wheels
+  double a_plus_b_m = 0.40;        // half wheelbase + half track, eq. 12
+  double max_wheel_radps = 48.0;   // M3508 at 19.2:1: 482 rpm no-load at the output
+  int command_timeout_ms = 100;    // WHEEL_CMD timeout_ms (protocol.md)
+  SerialConfig serial;
+};
+
+struct SafetyConfig {
+  double lost_timeout_s = 0.5;          // no leg detected this long: controlled stop
+  double reacquire_s = 0.5;             // both legs seen this long before following again
+  double handle_force_limit_n = 120.0;  // horizontal handle load that brakes and holds
+  double handle_force_release_n = 60.0; // the load must fall below this to release
+  double link_timeout_s = 0.1;          // STATUS silence that counts as a lost link
+};
+
+struct Config {
+  Method method = Method::kImproved;
+  double rate_hz = 120.0;
+  Side side = Side::kRight;
+  std::vector<CameraConfig> cameras;  // filled by default_config()
+  TagsConfig tags;
+  DetectorConfig detector;
+  AttachmentConfig attachment;
+  PersonConfig person;
+  DetectionRegionConfig detection_region;
+  FusionConfig fusion;
+  FilterConfig filter;
+  ControlConfig control;
+  LimitsConfig limits;
+  BaseConfig base;
+  SafetyConfig safety;
+
+  /// +1 for side: right (user on the robot's left), -1 for side: left: the sign of y in the
+  /// following rule and the detection region.
+  double side_sign() const { return side == Side::kRight ? 1.0 : -1.0; }
+  /// The following rule in the body frame, with y mirrored for side: left.
+  Pose2 target_body() const {
+    return {control.target.x_m, side_sign() * control.target.y_m,
+            side_sign() * deg_to_rad(control.target.theta_deg)};
+  }
+  double dt_s() const { return 1.0 / rate_hz; }
+};
+
+/// The paper's robot (paper Fig. 3): four cameras, cam0/cam3 at 30 deg to forward, cam1/cam2
+/// perpendicular, at tag height; 640x480 at 120 Hz; tag36h11; two tags per calf.
+Config default_config();
+
+}  // namespace canefollow

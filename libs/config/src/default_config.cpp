@@ -1,0 +1,47 @@
+#include "canefollow/config/config.hpp"
+
+namespace canefollow {
+
+namespace {
+
+// A camera looking horizontally along body heading `heading_deg` has, in OpenCV convention
+// (x right, y down, z along the optical axis), rpy = (-90, 0, heading - 90) deg.
+CameraConfig make_camera(const char* name, Vec3 xyz_m, double heading_deg) {
+  CameraConfig c;
+  c.name = name;
+  c.width = 640;
+  c.height = 480;
+  // About 88 deg horizontal field of view: a 640x480 120 Hz global-shutter USB camera with a
+  // 2.8 mm lens. Narrower lenses leave a gap between cam0 (30 deg) and cam1 (90 deg) where the
+  // user's legs pass at 0.3-0.5 m (spec/system.md section 2: the user is at a bearing of about
+  // 52 deg).
+  c.fx = 330.0;
+  c.fy = 330.0;
+  c.cx = 319.5;
+  c.cy = 239.5;
+  c.distortion = {-0.05, 0.01, 0.0, 0.0, 0.0};  // mild barrel distortion of such a lens
+  c.xyz_m = xyz_m;
+  double yaw = heading_deg - 90.0;
+  if (yaw <= -180.0) yaw += 360.0;
+  c.rpy_deg = Vec3(-90.0, 0.0, yaw);
+  return c;
+}
+
+}  // namespace
+
+Config default_config() {
+  Config cfg;
+  // Paper Fig. 3: cam0 and cam3 at 30 deg to forward at the front corners, cam1 and cam2
+  // perpendicular at the sides, mirror-symmetric; all at tag height (0.30 m, mid-calf of a
+  // 1.6-1.75 m adult). The body is 0.40 m x 0.40 m (a + b = 0.40 m).
+  constexpr double kCameraHeightM = 0.30;
+  cfg.cameras = {
+      make_camera("cam0", Vec3(0.20, 0.17, kCameraHeightM), 30.0),
+      make_camera("cam1", Vec3(0.02, 0.20, kCameraHeightM), 90.0),
+      make_camera("cam2", Vec3(0.02, -0.20, kCameraHeightM), -90.0),
+      make_camera("cam3", Vec3(0.20, -0.17, kCameraHeightM), -30.0),
+  };
+  return cfg;
+}
+
+}  // namespace canefollow
