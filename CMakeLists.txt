@@ -70,6 +70,7 @@ add_subdirectory(libs/config)
 # Firmware core: portable, no heap, no exceptions.
 add_subdirectory(firmware)
 # Backends behind the one seam.
+add_subdirectory(backends/seam)
 add_subdirectory(backends/serial)
 add_subdirectory(backends/sim)
 # The following loop, shared by the robot and the simulator.
