@@ -65,6 +65,7 @@ add_subdirectory(libs/protocol)
 add_subdirectory(libs/perception)
 add_subdirectory(libs/fusion)
 add_subdirectory(libs/control)
+add_subdirectory(libs/metrics)
 # Configuration (YAML in, validated structs out).
 add_subdirectory(libs/config)
 # Firmware core: portable, no heap, no exceptions.
@@ -73,6 +74,9 @@ add_subdirectory(firmware)
 add_subdirectory(backends/seam)
 add_subdirectory(backends/serial)
 add_subdirectory(backends/sim)
+if(EXISTS ${PROJECT_SOURCE_DIR}/backends/sim/render/CMakeLists.txt)
+  add_subdirectory(backends/sim/render)
+endif()
 # The following loop, shared by the robot and the simulator.
 add_subdirectory(runtime)
 # Programs.

@@ -1,0 +1,2 @@
+cf_library(metrics SOURCES src/error_stats.cpp DEPS canefollow::geometry)
+cf_test(metrics_test SOURCES test/error_stats_test.cpp DEPS canefollow::metrics)
