@@ -86,6 +86,7 @@ struct KalmanConfig {
   double meas_noise_deg = 3.0;            // heading noise of one leg fix
   double gate_chi2 = 16.27;               // chi-square (3 dof, p = 0.001) innovation gate
   double max_predict_s = 0.4;             // beyond this a leg is held, not extrapolated
+  int reinit_after_gated = 6;             // this many gated fixes in a row restart the track
 };
 
 struct FusionConfig {
@@ -96,6 +97,7 @@ struct FusionConfig {
   Switch circular_mean = Switch::kAuto;   // circular instead of arithmetic angle means
   Switch reject_flip = Switch::kAuto;     // reject the wrong one of the two IPPE solutions
   Switch kalman = Switch::kAuto;          // per-leg constant-velocity Kalman filter
+  double max_leg_tilt_deg = 50.0;         // reject_flip: a pose tilting the calf more is wrong
   KalmanConfig kf;
 };
 
