@@ -1,0 +1,231 @@
+// Tests of the AprilTag detector wrapper against the library's own test photographs
+// (shared/testdata/apriltag-photos, expected detections produced by the AprilTag 3 library
+// itself with tag36h11, decimate 1, refine_edges off) and of its input checks.
+#include "canefollow/perception/detector.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <regex>
+#include <stdexcept>
+#include <string>
+
+#include "canefollow/perception/pose.hpp"
+
+namespace canefollow {
+namespace {
+
+const std::string kPhotoDir = CANEFOLLOW_SHARED_DIR "/testdata/apriltag-photos";
+
+struct Expected {
+  int id = -1;
+  std::array<Vec2, 4> corners;
+};
+
+std::vector<Expected> read_expected(const std::string& path) {
+  std::ifstream in(path);
+  std::vector<Expected> out;
+  const std::regex line_re(
+      R"(^\s*(\d+)\s*,\s*\(([-\d.]+)\s+([-\d.]+)\)\s*,\s*\(([-\d.]+)\s+([-\d.]+)\)\s*,)"
+      R"(\s*\(([-\d.]+)\s+([-\d.]+)\)\s*,\s*\(([-\d.]+)\s+([-\d.]+)\)\s*$)");
+  std::string line;
+  while (std::getline(in, line)) {
+    std::smatch m;
+    if (line.empty()) continue;
+    if (!std::regex_match(line, m, line_re)) {
+      ADD_FAILURE() << "unparsable line in " << path << ": " << line;
+      continue;
+    }
+    Expected e;
+    e.id = std::stoi(m[1]);
+    for (size_t k = 0; k < 4; ++k) {
+      e.corners[k] = Vec2(std::stod(m[2 + 2 * k]), std::stod(m[3 + 2 * k]));
+    }
+    out.push_back(e);
+  }
+  return out;
+}
+
+std::vector<std::string> photo_stems() {
+  std::vector<std::string> stems;
+  for (const auto& entry : std::filesystem::directory_iterator(kPhotoDir)) {
+    if (entry.path().extension() == ".jpg") stems.push_back(entry.path().stem().string());
+  }
+  std::sort(stems.begin(), stems.end());
+  return stems;
+}
+
+double max_corner_distance(const std::array<Vec2, 4>& a, const std::array<Vec2, 4>& b) {
+  double m = 0.0;
+  for (size_t k = 0; k < 4; ++k) m = std::max(m, (a[k] - b[k]).norm());
+  return m;
+}
+
+DetectorConfig photo_config() {
+  DetectorConfig c;
+  c.decimate = 1.0;
+  c.refine_edges = false;
+  c.min_decision_margin = 0.0;  // the library's test keeps every decoded tag
+  c.max_hamming = 2;            // the library's default for tag36h11
+  return c;
+}
+
+TEST(DetectorPhotos, FindsEveryExpectedTagAndNothingElseWithin0p2Px) {
+  const auto stems = photo_stems();
+  ASSERT_EQ(stems.size(), 3u) << "photos missing under " << kPhotoDir;
+  Detector detector("tag36h11", photo_config());
+  int total = 0;
+  double worst = 0.0;
+  for (const std::string& stem : stems) {
+    const cv::Mat gray = cv::imread(kPhotoDir + "/" + stem + ".jpg", cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(gray.empty()) << stem;
+    const std::vector<Expected> expected = read_expected(kPhotoDir + "/" + stem + ".txt");
+    const std::vector<TagDetection> found = detector.detect(gray, 3);
+    EXPECT_EQ(found.size(), expected.size()) << stem;
+    std::vector<bool> used(found.size(), false);
+    for (const Expected& e : expected) {
+      // Match by corners: the photos hold many tags with the same id.
+      int best = -1;
+      double best_d = 1e9;
+      for (size_t j = 0; j < found.size(); ++j) {
+        if (used[j] || found[j].tag_id != e.id) continue;
+        const double d = max_corner_distance(found[j].corners_px, e.corners);
+        if (d < best_d) {
+          best_d = d;
+          best = static_cast<int>(j);
+        }
+      }
+      ASSERT_GE(best, 0) << stem << ": expected tag " << e.id << " at " << e.corners[0].transpose()
+                         << " not found";
+      used[static_cast<size_t>(best)] = true;
+      EXPECT_LT(best_d, 0.2) << stem << ": tag at " << e.corners[0].transpose();
+      EXPECT_EQ(found[static_cast<size_t>(best)].camera, 3);
+      worst = std::max(worst, best_d);
+      ++total;
+    }
+  }
+  EXPECT_EQ(total, 12 + 25 + 10);  // README: 12, 25 and 10 tags
+  RecordProperty("max_corner_error_px", std::to_string(worst));
+  std::printf("photos: %d tags matched, max corner error %.2e px\n", total, worst);
+}
+
+TEST(DetectorPhotos, CornerOrderGivesPosesThatFaceTheCamera) {
+  // With the library's corner order and tag_object_corners, every real detection must solve
+  // to a tag in front of the camera seen from its printed side: t_z > 0 and the tag's z axis
+  // (into the tag) pointing away from the camera, (R e_z) . t > 0. A reversed (mirrored)
+  // order would put the tag's back towards the camera. Intrinsics are a plausible guess for
+  // the 799x533 photos; the test does not depend on them being exact.
+  CameraConfig cam;
+  cam.width = 799;
+  cam.height = 533;
+  cam.fx = cam.fy = 700.0;
+  cam.cx = 399.0;
+  cam.cy = 266.0;
+  Detector detector("tag36h11", photo_config());
+  int checked = 0;
+  for (const std::string& stem : photo_stems()) {
+    const cv::Mat gray = cv::imread(kPhotoDir + "/" + stem + ".jpg", cv::IMREAD_GRAYSCALE);
+    for (const TagDetection& d : detector.detect(gray, 0)) {
+      const TagPose pose = solve_tag_pose(d, cam, 0.1);
+      ASSERT_GE(pose.n_solutions, 1);
+      const Pose3& X = pose.solutions[0].X_cam_tag;
+      EXPECT_GT(X.translation().z(), 0.0) << stem;
+      EXPECT_GT(X.linear().col(2).dot(X.translation()), 0.0) << stem;
+      // The library's centre lies inside the quad, at the projection of the tag origin.
+      const auto c = project_to_pixels({X.translation()}, cam);
+      EXPECT_LT((c[0] - d.center_px).norm(), 1.5) << stem;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 47);
+}
+
+TEST(Detector, UnknownFamilyNamesItAndTheAllowedOnes) {
+  try {
+    Detector d("tag99h1");
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("tag99h1"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("tag36h11"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("tagStandard41h12"));
+  }
+}
+
+TEST(Detector, ShipsTheDebianFamilies) {
+  for (const char* name : {"tag36h11", "tag25h9", "tag16h5", "tagStandard41h12", "tagCircle21h7"}) {
+    EXPECT_NO_THROW(check_tag_family(name)) << name;
+  }
+  EXPECT_EQ(tag_family_size("tag36h11"), 587);  // the tag36h11 family has 587 codes
+  EXPECT_EQ(tag_family_size("tag16h5"), 30);
+}
+
+TEST(Detector, RejectsEmptyAndNonGrayImages) {
+  Detector d;
+  EXPECT_THROW(d.detect(cv::Mat(), 0), std::invalid_argument);
+  EXPECT_THROW(d.detect(cv::Mat(10, 10, CV_8UC3, cv::Scalar::all(0)), 0), std::invalid_argument);
+  EXPECT_THROW(d.detect(cv::Mat(10, 10, CV_16UC1, cv::Scalar::all(0)), 0), std::invalid_argument);
+  EXPECT_TRUE(d.detect(cv::Mat(48, 64, CV_8UC1, cv::Scalar::all(128)), 0).empty());
+}
+
+TEST(Detector, RejectsOutOfRangeConfigNamingTheField) {
+  DetectorConfig c;
+  c.decimate = 0.5;
+  try {
+    Detector d("tag36h11", c);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("decimate"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("0.5"));
+  }
+  c = DetectorConfig{};
+  c.max_hamming = 3;
+  EXPECT_THROW(Detector("tag36h11", c), std::invalid_argument);
+  c = DetectorConfig{};
+  c.threads = 0;
+  EXPECT_THROW(Detector("tag36h11", c), std::invalid_argument);
+}
+
+TEST(TagBitmap, Tag36h11HasWhiteBorderBlackRingAndData) {
+  const TagBitmap b = tag_bitmap("tag36h11", 0);
+  ASSERT_EQ(b.total_width, 10);
+  ASSERT_EQ(b.width_at_border, 8);
+  ASSERT_EQ(b.cells.rows, 10);
+  ASSERT_EQ(b.cells.cols, 10);
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_EQ(b.cells.at<uint8_t>(0, i), 255);  // outer white border
+    EXPECT_EQ(b.cells.at<uint8_t>(i, 9), 255);
+    if (i >= 1 && i <= 8) {
+      EXPECT_EQ(b.cells.at<uint8_t>(1, i), 0);  // black ring
+      EXPECT_EQ(b.cells.at<uint8_t>(i, 8), 0);
+    }
+  }
+  EXPECT_THROW(tag_bitmap("tag36h11", 587), std::invalid_argument);
+}
+
+TEST(Detector, FindsAnUpscaledBitmapWithCornersInLibraryOrder) {
+  // Tag 5 drawn axis-aligned, 20 px per cell, on grey: the black square spans cells 1..8,
+  // i.e. pixels [60, 220) of the 280 px canvas (the tag image at offset 40). Corner 0 is
+  // bottom-left as printed: the largest y and smallest x. The library's pixel convention puts
+  // pixel centres at half-integers? The tolerance (1 px) does not decide that here.
+  const TagBitmap b = tag_bitmap("tag36h11", 5);
+  cv::Mat big;
+  cv::resize(b.cells, big, cv::Size(200, 200), 0, 0, cv::INTER_NEAREST);
+  cv::Mat canvas(280, 280, CV_8UC1, cv::Scalar::all(128));
+  big.copyTo(canvas(cv::Rect(40, 40, 200, 200)));
+  Detector d;
+  const auto found = d.detect(canvas, 1);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].tag_id, 5);
+  EXPECT_EQ(found[0].hamming, 0);
+  EXPECT_GT(found[0].decision_margin, 50.0);
+  const std::array<Vec2, 4> want{Vec2(60, 220), Vec2(220, 220), Vec2(220, 60), Vec2(60, 60)};
+  EXPECT_LT(max_corner_distance(found[0].corners_px, want), 1.0);
+  EXPECT_NEAR(found[0].center_px.x(), 140.0, 1.0);
+}
+
+}  // namespace
+}  // namespace canefollow
