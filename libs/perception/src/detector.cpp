@@ -201,8 +201,9 @@ std::vector<TagDetection> Detector::detect(const cv::Mat& gray8, int camera_inde
     TagDetection d;
     d.camera = camera_index;
     d.tag_id = det->id;
-    for (size_t k = 0; k < 4; ++k) d.corners_px[k] = Vec2(det->p[k][0], det->p[k][1]);
-    d.center_px = Vec2(det->c[0], det->c[1]);
+    const Vec2 shift(kAprilTagPixelOffset, kAprilTagPixelOffset);
+    for (size_t k = 0; k < 4; ++k) d.corners_px[k] = Vec2(det->p[k][0], det->p[k][1]) - shift;
+    d.center_px = Vec2(det->c[0], det->c[1]) - shift;
     d.hamming = det->hamming;
     d.decision_margin = static_cast<double>(det->decision_margin);
     out.push_back(d);

@@ -43,7 +43,9 @@ std::vector<Expected> read_expected(const std::string& path) {
     Expected e;
     e.id = std::stoi(m[1]);
     for (size_t k = 0; k < 4; ++k) {
-      e.corners[k] = Vec2(std::stod(m[2 + 2 * k]), std::stod(m[3 + 2 * k]));
+      // The files hold the library's own numbers; Detector reports OpenCV's pixel convention.
+      e.corners[k] = Vec2(std::stod(m[2 + 2 * k]), std::stod(m[3 + 2 * k])) -
+                     Vec2(kAprilTagPixelOffset, kAprilTagPixelOffset);
     }
     out.push_back(e);
   }
@@ -207,10 +209,10 @@ TEST(TagBitmap, Tag36h11HasWhiteBorderBlackRingAndData) {
 }
 
 TEST(Detector, FindsAnUpscaledBitmapWithCornersInLibraryOrder) {
-  // Tag 5 drawn axis-aligned, 20 px per cell, on grey: the black square spans cells 1..8,
-  // i.e. pixels [60, 220) of the 280 px canvas (the tag image at offset 40). Corner 0 is
-  // bottom-left as printed: the largest y and smallest x. The library's pixel convention puts
-  // pixel centres at half-integers? The tolerance (1 px) does not decide that here.
+  // Tag 5 drawn axis-aligned, 20 px per cell, on grey: the black square covers cells 1..8,
+  // i.e. pixels 60..219 of the 280 px canvas (the tag image at offset 40), whose outer edges
+  // are at 59.5 and 219.5 with pixel centres at integers (OpenCV's convention). Corner 0 is
+  // bottom-left as printed: the largest y and smallest x. The library alone would say 60/220.
   const TagBitmap b = tag_bitmap("tag36h11", 5);
   cv::Mat big;
   cv::resize(b.cells, big, cv::Size(200, 200), 0, 0, cv::INTER_NEAREST);
@@ -222,9 +224,11 @@ TEST(Detector, FindsAnUpscaledBitmapWithCornersInLibraryOrder) {
   EXPECT_EQ(found[0].tag_id, 5);
   EXPECT_EQ(found[0].hamming, 0);
   EXPECT_GT(found[0].decision_margin, 50.0);
-  const std::array<Vec2, 4> want{Vec2(60, 220), Vec2(220, 220), Vec2(220, 60), Vec2(60, 60)};
-  EXPECT_LT(max_corner_distance(found[0].corners_px, want), 1.0);
-  EXPECT_NEAR(found[0].center_px.x(), 140.0, 1.0);
+  const std::array<Vec2, 4> want{Vec2(59.5, 219.5), Vec2(219.5, 219.5), Vec2(219.5, 59.5),
+                                 Vec2(59.5, 59.5)};
+  EXPECT_LT(max_corner_distance(found[0].corners_px, want), 0.3);
+  EXPECT_NEAR(found[0].center_px.x(), 139.5, 0.3);
+  EXPECT_NEAR(found[0].center_px.y(), 139.5, 0.3);
 }
 
 }  // namespace

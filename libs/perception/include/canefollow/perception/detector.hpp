@@ -10,6 +10,14 @@
 
 namespace canefollow {
 
+/// The AprilTag library puts pixel centres at half-integer coordinates (pixel i spans
+/// [i, i + 1]); OpenCV, the camera config (cx = 319.5 for a 640 px wide image) and the pose
+/// solve put them at integers. Detector::detect subtracts this offset so its corners and
+/// centres are in OpenCV's convention; the library's own numbers are those plus 0.5.
+/// (Measured: tags warped onto known sub-pixel quads come back +0.500 px in x and y with
+/// refine_edges on.)
+inline constexpr double kAprilTagPixelOffset = 0.5;
+
 /// The tag families Debian's libapriltag 3.3 ships, in a fixed order.
 const std::vector<std::string>& available_tag_families();
 
@@ -50,7 +58,8 @@ class Detector {
 
   /// Detects the tags in an 8-bit single-channel image. Detections with more corrected bits
   /// than config.max_hamming or a decision margin below config.min_decision_margin are
-  /// dropped. Corners are in the library's order and pixel convention. Throws
+  /// dropped. Corners are in the library's order, in OpenCV's pixel convention (see
+  /// kAprilTagPixelOffset). Throws
   /// std::invalid_argument for an empty or non-CV_8UC1 image.
   std::vector<TagDetection> detect(const cv::Mat& gray8, int camera_index);
 

@@ -9,7 +9,9 @@ namespace canefollow {
 /// One tag seen by one camera, as the AprilTag library reports it. Corners are in the raw
 /// (distorted) image in pixels, in the library's order (counter-clockwise in the image
 /// starting bottom-left of the tag as printed: (-1, 1), (1, 1), (1, -1), (-1, -1) in the
-/// tag's own x-right, y-down coordinates).
+/// tag's own x-right, y-down coordinates). Pixel centres are at integer coordinates (OpenCV's
+/// convention, as the camera intrinsics); the AprilTag library's own numbers are 0.5 larger
+/// (see kAprilTagPixelOffset in detector.hpp).
 struct TagDetection {
   int camera = -1;  // index into Config::cameras
   int tag_id = -1;
