@@ -1,0 +1,1 @@
+cf_library(firmware_host SOURCES src/motor_plant.cpp DEPS canefollow::firmware)

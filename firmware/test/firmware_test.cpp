@@ -1,0 +1,364 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+#include <vector>
+
+#include "canefollow/firmware/core.hpp"
+#include "canefollow/firmware/host/simulated_board.hpp"
+#include "canefollow/protocol/protocol.hpp"
+
+namespace canefollow::firmware {
+namespace {
+
+using host::SimulatedBoard;
+namespace proto = canefollow::protocol;
+
+constexpr std::uint64_t kPeriodUs = 2000;  // 500 Hz
+constexpr std::array<Wheel, 4> kWheels{Wheel::kRearRight, Wheel::kRearLeft, Wheel::kFrontLeft,
+                                       Wheel::kFrontRight};
+
+// Drives a SimulatedBoard like the computer would and decodes what it sends back.
+class Harness {
+ public:
+  explicit Harness(const FirmwareConfig& c = {}, const host::MotorPlantConfig& p = {})
+      : board_(c, p) {}
+
+  void send_cmd(std::array<float, 4> w, std::uint16_t flags, std::uint16_t timeout_ms = 100) {
+    proto::WheelCmd cmd;
+    cmd.w_radps = w;
+    cmd.flags = flags;
+    cmd.timeout_ms = timeout_ms;
+    send_raw(frame(cmd));
+  }
+  void send_raw(const std::vector<std::uint8_t>& bytes) { board_.receive(bytes, now_us_); }
+  template <typename Msg>
+  std::vector<std::uint8_t> frame(const Msg& m) {
+    std::array<std::uint8_t, proto::kMaxWireFrameSize> buf{};
+    const std::size_t n = proto::encode_frame(m, seq_++, buf);
+    return {buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n)};
+  }
+
+  // One 2 ms tick: plant, core, and the bytes it sends.
+  void tick() {
+    now_us_ += kPeriodUs;
+    board_.step(now_us_);
+    std::array<std::uint8_t, 256> out{};
+    std::size_t n = 0;
+    while ((n = board_.transmit(out)) > 0) {
+      decoder_.feed(std::span(out.data(), n), [&](const proto::Message& m) {
+        if (m.type == proto::MsgType::kStatus) {
+          last_status_ = m.status;
+          ++statuses_;
+        }
+        if (m.type == proto::MsgType::kPong) pongs_.push_back(m.pong);
+      });
+    }
+  }
+  // Runs for `duration_us`, sending `w` every `cmd_period_us` (0: no commands).
+  void run(std::uint64_t duration_us, std::array<float, 4> w = {}, std::uint16_t flags = 0,
+           std::uint64_t cmd_period_us = 0, std::uint16_t timeout_ms = 100) {
+    const std::uint64_t end = now_us_ + duration_us;
+    while (now_us_ < end) {
+      if (cmd_period_us > 0 && now_us_ >= next_cmd_us_) {
+        send_cmd(w, flags, timeout_ms);
+        last_cmd_us_ = now_us_;
+        next_cmd_us_ = now_us_ + cmd_period_us;
+      }
+      tick();
+    }
+  }
+  double max_abs_wheel() const {
+    double m = 0.0;
+    for (const Wheel w : kWheels) m = std::max(m, std::abs(board_.wheel_speed_radps(w)));
+    return m;
+  }
+
+  SimulatedBoard board_;
+  proto::StreamDecoder decoder_;
+  std::uint64_t now_us_ = 0;
+  std::uint64_t next_cmd_us_ = 0;
+  std::uint64_t last_cmd_us_ = 0;
+  std::uint8_t seq_ = 0;
+  std::optional<proto::Status> last_status_;
+  int statuses_ = 0;
+  std::vector<proto::Pong> pongs_;
+};
+
+constexpr std::uint16_t kEnable = proto::kCmdFlagEnable;
+constexpr std::uint16_t kEstop = proto::kCmdFlagEstop;
+constexpr std::uint64_t kCmdPeriodUs = 8333;  // the computer's 120 Hz
+
+TEST(VelocityPi, SaturatesAndDoesNotWindUp) {
+  VelocityPi pi({0.5f, 12.5f, 20.0f});
+  // Error 100 rad/s: P alone asks 50 A, clipped to 20 A.
+  EXPECT_FLOAT_EQ(pi.update(100.0f, 0.0f, 0.002f), 20.0f);
+  for (int i = 0; i < 1000; ++i) pi.update(100.0f, 0.0f, 0.002f);
+  // The integral never grew while saturated in the error's direction.
+  EXPECT_EQ(pi.integral(), 0.0f);
+  // Error reversed: out of saturation, the integral moves: 12.5 * -10 * 0.002 = -0.25 A,
+  // output -5 - 0.25 A.
+  EXPECT_FLOAT_EQ(pi.update(0.0f, 10.0f, 0.002f), -5.25f);
+  EXPECT_FLOAT_EQ(pi.integral(), -0.25f);
+}
+
+TEST(Firmware, PiReachesCommandedSpeedsOnThePlant) {
+  Harness h;
+  const std::array<float, 4> w{10.0f, -5.0f, 20.0f, 30.0f};
+  h.run(500000, w, kEnable, kCmdPeriodUs);
+  // Closed loop: both poles near -110 /s (config.hpp), zero steady error from the integral;
+  // 0.5 s is over 50 time constants. 0.06 rad/s allows the 1 rpm
+  // resolution of the rotor speed (0.105 / 19.2 = 0.0055 rad/s) and the integral's settling.
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(h.board_.wheel_speed_radps(kWheels[i]), w[i], 0.06) << i;
+    EXPECT_NEAR(h.board_.core().wheel_measured_radps(kWheels[i]), w[i], 0.06) << i;
+  }
+  ASSERT_TRUE(h.last_status_.has_value());
+  EXPECT_EQ(h.last_status_->flags, 0);  // running: no flag
+  EXPECT_NEAR(h.last_status_->w_radps[3], 30.0f, 0.06f);
+}
+
+TEST(Firmware, CommandsAreClampedToMaxWheelSpeed) {
+  Harness h;
+  h.run(400000, {100.0f, -100.0f, 0.0f, 0.0f}, kEnable, kCmdPeriodUs);
+  EXPECT_FLOAT_EQ(h.board_.core().wheel_setpoint_radps(Wheel::kRearRight), 48.0f);
+  EXPECT_FLOAT_EQ(h.board_.core().wheel_setpoint_radps(Wheel::kRearLeft), -48.0f);
+}
+
+TEST(Firmware, PowerUpHoldsWheelsWithWatchdogFlagSet) {
+  Harness h;
+  h.run(100000);
+  ASSERT_TRUE(h.last_status_.has_value());
+  EXPECT_EQ(h.last_status_->flags, proto::kStatusFlagWatchdog);
+  EXPECT_EQ(h.max_abs_wheel(), 0.0);
+}
+
+TEST(Firmware, WatchdogTripsAtTimeoutMsAndWheelsRampToRestWithin200Ms) {
+  Harness h;
+  const std::array<float, 4> full{48.0f, 48.0f, -48.0f, -48.0f};
+  h.run(500000, full, kEnable, kCmdPeriodUs, 50);
+  ASSERT_FALSE(h.board_.core().watchdog_tripped());
+  const std::uint64_t last_cmd_us = h.last_cmd_us_;
+  // Commands stop. Find the tick where the flag comes up.
+  std::uint64_t trip_us = 0;
+  while (h.now_us_ < last_cmd_us + 1000000) {
+    h.tick();
+    if (h.board_.core().watchdog_tripped()) {
+      trip_us = h.now_us_;
+      break;
+    }
+  }
+  ASSERT_GT(trip_us, 0u);
+  // No valid command for 50 ms trips it, checked at each 2 ms tick: [50, 52) ms.
+  EXPECT_GE(trip_us - last_cmd_us, 50000u);
+  EXPECT_LT(trip_us - last_cmd_us, 52000u);
+  // Ramp at 400 rad/s^2: 48 rad/s to 0 in 120 ms, the wheels follow 10 ms behind; at rest
+  // (below 0.1 rad/s) within 200 ms of the trip.
+  std::uint64_t rest_us = 0;
+  while (h.now_us_ < trip_us + 400000) {
+    h.tick();
+    if (rest_us == 0 && h.max_abs_wheel() < 0.1) rest_us = h.now_us_;
+  }
+  ASSERT_GT(rest_us, 0u);
+  EXPECT_LT(rest_us - trip_us, 200000u);
+  EXPECT_GT(rest_us - trip_us, 100000u);  // a ramp, not a slam: 48/400 = 120 ms minus lag
+  EXPECT_LT(h.max_abs_wheel(), 0.1);
+  EXPECT_TRUE(h.last_status_->flags & proto::kStatusFlagWatchdog);
+}
+
+TEST(Firmware, TimeoutZeroMeans100Ms) {
+  Harness h;
+  h.run(200000, {5.0f, 5.0f, 5.0f, 5.0f}, kEnable, kCmdPeriodUs, 0);
+  const std::uint64_t last_cmd_us = h.last_cmd_us_;
+  while (!h.board_.core().watchdog_tripped()) h.tick();
+  EXPECT_GE(h.now_us_ - last_cmd_us, 100000u);
+  EXPECT_LT(h.now_us_ - last_cmd_us, 102000u);
+}
+
+TEST(Firmware, WatchdogFlagStaysUntilACommandWithEnable) {
+  Harness h;
+  h.run(200000, {5.0f, 5.0f, 5.0f, 5.0f}, kEnable, kCmdPeriodUs);
+  h.run(300000);  // silence: trips
+  ASSERT_TRUE(h.board_.core().watchdog_tripped());
+  h.run(100000, {5.0f, 5.0f, 5.0f, 5.0f}, 0, kCmdPeriodUs);  // valid, but enable clear
+  EXPECT_TRUE(h.board_.core().watchdog_tripped());
+  EXPECT_LT(h.max_abs_wheel(), 0.1);
+  h.run(300000, {5.0f, 5.0f, 5.0f, 5.0f}, kEnable, kCmdPeriodUs);
+  EXPECT_FALSE(h.board_.core().watchdog_tripped());
+  EXPECT_NEAR(h.board_.wheel_speed_radps(Wheel::kFrontLeft), 5.0, 0.06);
+}
+
+TEST(Firmware, EstopCommandZeroesWheelsAtOnce) {
+  Harness h;
+  const std::array<float, 4> full{48.0f, 48.0f, 48.0f, 48.0f};
+  h.run(400000, full, kEnable, kCmdPeriodUs);
+  h.send_cmd(full, kEnable | kEstop);
+  EXPECT_TRUE(h.board_.core().estop_active());
+  h.tick();
+  for (const Wheel w : kWheels) EXPECT_EQ(h.board_.core().wheel_setpoint_radps(w), 0.0f);
+  // Braking at the 20 A limit: tau * dw/dt = -8 * 20 - w, so 48 -> 0 takes
+  // tau * ln((160 + 48) / 160) = 0.04 * 0.262 = 10.5 ms; allow 20 ms.
+  h.run(20000, full, kEnable | kEstop, kCmdPeriodUs);
+  EXPECT_LT(h.max_abs_wheel(), 0.5);
+  EXPECT_TRUE(h.last_status_->flags & proto::kStatusFlagEstop);
+}
+
+TEST(Firmware, EstopClearsOnlyWithEnableAndEstopClear) {
+  Harness h;
+  h.run(100000, {5.0f, 5.0f, 5.0f, 5.0f}, kEnable | kEstop, kCmdPeriodUs);
+  ASSERT_TRUE(h.board_.core().estop_active());
+  h.run(100000, {5.0f, 5.0f, 5.0f, 5.0f}, 0, kCmdPeriodUs);  // enable clear: stays
+  EXPECT_TRUE(h.board_.core().estop_active());
+  EXPECT_LT(h.max_abs_wheel(), 0.1);
+  h.run(300000, {5.0f, 5.0f, 5.0f, 5.0f}, kEnable, kCmdPeriodUs);
+  EXPECT_FALSE(h.board_.core().estop_active());
+  EXPECT_NEAR(h.board_.wheel_speed_radps(Wheel::kRearRight), 5.0, 0.06);
+}
+
+TEST(Firmware, RemoteStopLatchesAndClearsOnlyByACommandAfterRelease) {
+  Harness h;
+  const std::array<float, 4> w{20.0f, 20.0f, 20.0f, 20.0f};
+  h.run(300000, w, kEnable, kCmdPeriodUs);
+  h.board_.core().set_remote_stop(true);
+  h.run(30000, w, kEnable, kCmdPeriodUs);  // enable + no e-stop, but the remote is pressed
+  EXPECT_TRUE(h.board_.core().estop_active());
+  EXPECT_EQ(h.last_status_->flags, proto::kStatusFlagEstop | proto::kStatusFlagRemoteStop);
+  EXPECT_LT(h.max_abs_wheel(), 0.5);
+  h.board_.core().set_remote_stop(false);
+  h.run(4000);                                  // two ticks: one STATUS
+  EXPECT_TRUE(h.board_.core().estop_active());  // released, still latched
+  EXPECT_EQ(h.last_status_->flags, proto::kStatusFlagEstop);
+  h.run(300000, w, kEnable, kCmdPeriodUs);  // the next command clears it
+  EXPECT_FALSE(h.board_.core().estop_active());
+  EXPECT_NEAR(h.board_.wheel_speed_radps(Wheel::kFrontRight), 20.0, 0.06);
+}
+
+TEST(Firmware, EnableClearActivelyBrakesAndHoldsZero) {
+  Harness h;
+  h.run(100000, {}, 0, kCmdPeriodUs);
+  // Someone pushes the robot: a wheel at 10 rad/s.
+  h.board_.motor_of(Wheel::kFrontLeft).set_wheel_speed_radps(10.0);
+  h.run(2000, {}, 0, kCmdPeriodUs);
+  // The PI pushes against the motion (front-left sign +1: negative current)...
+  EXPECT_LT(h.board_.motor_of(Wheel::kFrontLeft).applied_current_a(), -4.0);
+  // ...and stops it far faster than coasting (tau ln(100) = 184 ms to 0.1 rad/s).
+  h.run(30000, {}, 0, kCmdPeriodUs);
+  EXPECT_LT(h.max_abs_wheel(), 0.1);
+}
+
+TEST(Firmware, DefaultMappingTurnsEachMotorInItsConfiguredDirection) {
+  // Pinned defaults: RR -> motor 3 (-1), RL -> motor 2 (+1), FL -> motor 0 (+1),
+  // FR -> motor 1 (-1); rotor speed = sign * w * 19.2.
+  struct Expect {
+    std::size_t motor;
+    double sign;
+  };
+  const std::array<Expect, 4> expect{{{3, -1.0}, {2, 1.0}, {0, 1.0}, {1, -1.0}}};
+  for (std::size_t wheel = 0; wheel < 4; ++wheel) {
+    Harness h;
+    std::array<float, 4> w{};
+    w[wheel] = 5.0f;
+    h.run(300000, w, kEnable, kCmdPeriodUs);
+    for (std::size_t m = 0; m < 4; ++m) {
+      const double rotor = h.board_.motor(m).rotor_speed_radps();
+      const double want = m == expect[wheel].motor ? expect[wheel].sign * 5.0 * 19.2 : 0.0;
+      EXPECT_NEAR(rotor, want, 1.0) << "wire wheel " << wheel << ", motor " << m;
+    }
+    EXPECT_NEAR(h.board_.wheel_speed_radps(kWheels[wheel]), 5.0, 0.06);
+  }
+}
+
+TEST(Firmware, CustomMappingIsHonoured) {
+  FirmwareConfig c;
+  c.wheels = {{{0, 1}, {1, 1}, {2, -1}, {3, -1}}};
+  c.gear_ratio = 10.0f;
+  ASSERT_EQ(validate(c), nullptr);
+  host::MotorPlantConfig plant;
+  plant.gear_ratio = 10.0;
+  Harness h(c, plant);
+  h.run(300000, {0.0f, 0.0f, 4.0f, 0.0f}, kEnable, kCmdPeriodUs);  // front-left only
+  EXPECT_NEAR(h.board_.motor(2).wheel_speed_radps(), -4.0, 0.06);
+  EXPECT_NEAR(h.board_.motor(0).wheel_speed_radps(), 0.0, 0.06);
+}
+
+TEST(Firmware, ValidateNamesTheBadField) {
+  FirmwareConfig c;
+  c.wheels[1].motor_index = 3;  // motor 3 twice
+  ASSERT_NE(validate(c), nullptr);
+  EXPECT_STREQ(validate(c), "wheels[].motor_index must name each motor once");
+  c = FirmwareConfig{};
+  c.wheels[0].sign = 0;
+  EXPECT_STREQ(validate(c), "wheels[].sign must be +1 or -1");
+  EXPECT_EQ(validate(FirmwareConfig{}), nullptr);
+}
+
+TEST(Firmware, PingIsAnsweredWithPongCarryingNonceAndTime) {
+  Harness h;
+  h.run(10000);
+  h.send_raw(h.frame(proto::Ping{0xA5A5F00D}));
+  h.tick();
+  ASSERT_EQ(h.pongs_.size(), 1u);
+  EXPECT_EQ(h.pongs_[0].nonce, 0xA5A5F00Du);
+  EXPECT_EQ(h.pongs_[0].mcu_time_us, 10000u);  // received at t = 10 ms
+}
+
+TEST(Firmware, StatusIsSentAt250HzWithHandleForce) {
+  Harness h;
+  h.board_.core().set_handle_force_n({1.5f, -2.0f, 30.0f});
+  h.run(1000000);
+  EXPECT_EQ(h.statuses_, 250);  // every second tick of 500 Hz, >= 120 Hz
+  EXPECT_EQ(h.last_status_->force_n, (std::array<float, 3>{1.5f, -2.0f, 30.0f}));
+  EXPECT_EQ(h.last_status_->mcu_time_us, 998000u);  // the tick at 998 ms sent the last one
+  EXPECT_EQ(h.decoder_.stats().lost_frames, 0u);
+}
+
+TEST(Firmware, CorruptFramesAreCountedInStatusAndDoNotFeedTheWatchdog) {
+  Harness h;
+  h.run(200000, {5.0f, 5.0f, 5.0f, 5.0f}, kEnable, kCmdPeriodUs);
+  const std::uint64_t last_cmd_us = h.last_cmd_us_;
+  // Garbage and corrupted commands only from now on.
+  proto::WheelCmd cmd;
+  cmd.w_radps = {5.0f, 5.0f, 5.0f, 5.0f};
+  cmd.flags = kEnable;
+  int sent_bad = 0;
+  while (!h.board_.core().watchdog_tripped()) {
+    auto f = h.frame(cmd);
+    f[5] ^= 0x10;  // a float byte: bad CRC
+    h.send_raw(f);
+    ++sent_bad;
+    for (int i = 0; i < 4; ++i) h.tick();
+  }
+  EXPECT_GE(h.now_us_ - last_cmd_us, 100000u);
+  EXPECT_LT(h.now_us_ - last_cmd_us, 110000u);
+  h.tick();
+  EXPECT_EQ(h.board_.core().rx_stats().dropped_bad_crc, static_cast<std::uint32_t>(sent_bad));
+  EXPECT_EQ(h.last_status_->rx_errors, sent_bad);
+}
+
+TEST(Firmware, NonFiniteWheelCommandIsRejectedAndCounted) {
+  Harness h;
+  h.run(200000, {5.0f, 5.0f, 5.0f, 5.0f}, kEnable, kCmdPeriodUs);
+  h.send_cmd({std::nanf(""), 5.0f, 5.0f, 5.0f}, kEnable);
+  h.tick();
+  EXPECT_EQ(h.board_.core().rx_errors(), 1u);
+  EXPECT_FLOAT_EQ(h.board_.core().wheel_setpoint_radps(Wheel::kRearRight), 5.0f);
+}
+
+TEST(Firmware, MotorFaultSetsFlagAndStopsAllWheels) {
+  Harness h;
+  const std::array<float, 4> w{20.0f, 20.0f, 20.0f, 20.0f};
+  h.run(300000, w, kEnable, kCmdPeriodUs);
+  h.board_.motor(1).set_fault(true);
+  h.run(50000, w, kEnable, kCmdPeriodUs);
+  EXPECT_TRUE(h.last_status_->flags & proto::kStatusFlagMotorFault);
+  for (const Wheel wh : kWheels) EXPECT_EQ(h.board_.core().wheel_setpoint_radps(wh), 0.0f);
+  EXPECT_EQ(h.board_.motor(1).applied_current_a(), 0.0);  // the faulted one is let go
+  EXPECT_LT(std::abs(h.board_.wheel_speed_radps(Wheel::kRearLeft)), 0.1);  // the others brake
+  h.board_.motor(1).set_fault(false);
+  h.run(300000, w, kEnable, kCmdPeriodUs);
+  EXPECT_FALSE(h.last_status_->flags & proto::kStatusFlagMotorFault);
+  EXPECT_NEAR(h.board_.wheel_speed_radps(Wheel::kRearLeft), 20.0, 0.06);
+}
+
+}  // namespace
+}  // namespace canefollow::firmware
