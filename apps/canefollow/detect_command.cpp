@@ -1,0 +1,135 @@
+// `canefollow detect` (spec/interfaces.md, "detect --json").
+#include "detect_command.hpp"
+
+#include <fmt/format.h>
+
+#include <memory>
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
+
+#include "canefollow/perception/detector.hpp"
+#include "commands.hpp"
+
+namespace canefollow {
+namespace {
+
+std::string json_escape(const std::string& s) {
+  std::string out;
+  out.reserve(s.size() + 2);
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    switch (ch) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:
+        if (c < 0x20) {
+          out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
+        } else {
+          out += ch;
+        }
+    }
+  }
+  return out;
+}
+
+DetectorConfig detector_config(const DetectOptions& o) {
+  try {
+    check_tag_family(o.family);
+  } catch (const std::invalid_argument&) {
+    throw UsageError(fmt::format("--family: '{}' is not a known tag family; allowed: {}", o.family,
+                                 fmt::join(available_tag_families(), ", ")));
+  }
+  DetectorConfig c;
+  if (!(o.decimate >= 1.0 && o.decimate <= 8.0)) {
+    throw UsageError(fmt::format("--decimate: {} is out of range; allowed: [1, 8]", o.decimate));
+  }
+  c.decimate = o.decimate;
+  if (o.refine_edges == "on") {
+    c.refine_edges = true;
+  } else if (o.refine_edges == "off") {
+    c.refine_edges = false;
+  } else {
+    throw UsageError(
+        fmt::format("--refine-edges: '{}' is not allowed; allowed: on, off", o.refine_edges));
+  }
+  return c;
+}
+
+}  // namespace
+
+int run_detect(const DetectOptions& options, std::FILE* out, std::FILE* err) {
+  if (options.images.empty()) throw UsageError("IMAGE: no image given; allowed: one or more files");
+  const DetectorConfig config = detector_config(options);
+  Detector detector(options.family, config);
+  // An unreadable image gets our one line on stderr, not OpenCV's own warning as well.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
+  int status = 0;
+  bool first = true;
+  if (options.json) {
+    fmt::print(out, "[");
+  } else {
+    fmt::print(out, "{:<32} {:>5} {:>4} {:>8} {:>19}  {}\n", "file", "id", "ham", "margin",
+               "center_px", "corners_px (library order)");
+  }
+  for (const std::string& file : options.images) {
+    const cv::Mat gray = cv::imread(file, cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) {
+      fmt::print(err, "canefollow detect: cannot read image '{}'\n", file);
+      status = 2;
+      continue;
+    }
+    for (const TagDetection& d : detector.detect(gray, 0)) {
+      const auto& p = d.corners_px;
+      if (options.json) {
+        fmt::print(out,
+                   "{}\n  {{\"file\": \"{}\", \"id\": {}, \"family\": \"{}\", \"hamming\": {}, "
+                   "\"decision_margin\": {}, \"center\": [{}, {}], "
+                   "\"corners\": [[{}, {}], [{}, {}], [{}, {}], [{}, {}]]}}",
+                   first ? "" : ",", json_escape(file), d.tag_id, options.family, d.hamming,
+                   d.decision_margin, d.center_px.x(), d.center_px.y(), p[0].x(), p[0].y(),
+                   p[1].x(), p[1].y(), p[2].x(), p[2].y(), p[3].x(), p[3].y());
+      } else {
+        fmt::print(out,
+                   "{:<32} {:>5} {:>4} {:>8.2f} ({:>8.3f} {:>8.3f})  ({:.3f} {:.3f}) ({:.3f} "
+                   "{:.3f}) ({:.3f} {:.3f}) ({:.3f} {:.3f})\n",
+                   file, d.tag_id, d.hamming, d.decision_margin, d.center_px.x(), d.center_px.y(),
+                   p[0].x(), p[0].y(), p[1].x(), p[1].y(), p[2].x(), p[2].y(), p[3].x(), p[3].y());
+      }
+      first = false;
+    }
+  }
+  if (options.json) fmt::print(out, "{}]\n", first ? "" : "\n");
+  return status;
+}
+
+void add_detect_command(CLI::App& app, int& exit_code) {
+  auto options = std::make_shared<DetectOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "detect",
+      "Run the AprilTag detector on image files and print each detection (pixel centres at "
+      "integer coordinates, OpenCV's convention)");
+  cmd->add_option("IMAGE", options->images, "Image files (read as 8-bit grayscale)")->required();
+  cmd->add_option("--family", options->family, "Tag family")->capture_default_str();
+  cmd->add_option("--decimate", options->decimate, "quad_decimate, in [1, 8]")
+      ->capture_default_str();
+  cmd->add_option("--refine-edges", options->refine_edges, "Edge refinement: on or off")
+      ->capture_default_str();
+  cmd->add_flag("--json", options->json, "Print a JSON array instead of a table");
+  cmd->callback([options, &exit_code] { exit_code = run_detect(*options, stdout, stderr); });
+}
+
+}  // namespace canefollow
