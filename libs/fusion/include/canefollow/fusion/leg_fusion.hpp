@@ -1,0 +1,107 @@
+#pragma once
+// The one entry point of fusion: per-tag poses of every camera in, leg states and the filtered
+// person position P_hc out (spec/system.md sections 3 and 5). Both methods run through here,
+// switched by Config::method and the finer Config::fusion switches.
+#include <array>
+#include <span>
+#include <vector>
+
+#include "canefollow/config/config.hpp"
+#include "canefollow/fusion/butterworth.hpp"
+#include "canefollow/fusion/joint_solve.hpp"
+#include "canefollow/fusion/leg_kalman.hpp"
+#include "canefollow/fusion/occlusion.hpp"
+#include "canefollow/fusion/types.hpp"
+#include "canefollow/perception/types.hpp"
+
+namespace canefollow {
+
+/// One (camera, tag) detection's fate (a row of detections.csv, spec/interfaces.md).
+struct DetectionRecord {
+  int camera = -1;
+  int tag_id = -1;
+  Leg leg = Leg::kNone;
+  bool used = false;
+  DetectionVerdict verdict = DetectionVerdict::kUsed;
+  int solution = -1;                     // which IPPE solution was kept (-1: none)
+  Pose3 X_body_tag = Pose3::Identity();  // of the kept solution (solutions[0] if none kept)
+  double reproj_err_px = 0.0;            // of that solution
+  double decision_margin = 0.0;
+};
+
+struct LegEstimate {
+  Pose2 z;  // body frame; NaN while lost
+  LegSource source = LegSource::kLost;
+  int n_used = 0;  // (camera, tag) detections that entered this tick's fix
+  Vec3 velocity;   // [vx, vy, omega] in m/s, rad/s; NaN when unknown
+};
+
+struct FusionOutput {
+  double t_s = 0.0;
+  std::array<LegEstimate, 2> legs{};  // indexed by Leg::kLeft, Leg::kRight
+  std::vector<DetectionRecord> detections;
+  Pose2 P_hc_raw;        // eq. 11; NaN until both legs have a state
+  Pose2 P_hc_filtered;   // Butterworth low-pass of P_hc_raw (theta unwrapped first)
+  Vec3 person_velocity;  // body frame [vx, vy, omega] (m/s, rad/s); NaN when unknown
+  bool valid() const { return is_finite(P_hc_filtered); }
+  const LegEstimate& leg(Leg l) const { return legs[static_cast<std::size_t>(l)]; }
+};
+
+/// The resolved switches of one configuration.
+struct FusionSwitches {
+  bool joint_solve = false;
+  bool circular_mean = false;
+  bool reject_flip = false;
+  bool kalman = false;
+  static FusionSwitches from(const Config& cfg);
+};
+
+class LegFusion {
+ public:
+  /// Copies what it needs from cfg. Throws std::invalid_argument (naming the field, value and
+  /// range) for an invalid filter or fusion configuration.
+  explicit LegFusion(const Config& cfg);
+
+  /// One tick at time t_s with every camera's tag poses (from solve_tag_pose; a missed
+  /// (camera, tag) pair is simply absent). Returns a reference to internal storage, valid
+  /// until the next call. Does not throw.
+  const FusionOutput& update(double t_s, std::span<const TagPose> poses);
+
+  void reset();
+  const FusionSwitches& switches() const { return sw_; }
+
+  /// Eq. 2 and eqs. 3-4 for one detection: X_body_leg from a pose solution.
+  Pose3 X_body_leg_of(const TagPose& pose, int solution) const;
+
+  /// reject_flip: which solution of `pose` to keep (-1: both inconsistent with the leg
+  /// geometry). A solution must put the tag facing its camera and the calf within
+  /// max_leg_tilt_deg of vertical; of two valid ones the one nearer `reference` (the leg's
+  /// predicted state, if any) is kept, else the lower reprojection error.
+  int select_solution(const TagPose& pose, const Pose2* reference) const;
+
+ private:
+  struct LegTick {
+    std::array<int, 16> records{};  // indices of used detections (records match poses 1:1)
+    int n = 0;
+  };
+  bool fuse_leg_measurement(Leg leg, const LegTick& tick, std::span<const TagPose> poses, Pose2& z);
+  CornerSet corners_;
+
+  Config cfg_;
+  FusionSwitches sw_;
+  std::vector<Pose3> X_body_cam_;
+  std::array<std::array<Pose3, 2>, 2> X_tag_leg_{};  // [leg][slot]
+  std::array<std::array<Pose3, 2>, 2> X_leg_tag_{};
+  OcclusionParams occlusion_;
+  std::array<LegWindow, 2> windows_{};
+  std::array<LegKalman, 2> kalman_;
+  ButterworthDesign design_;
+  std::array<ButterworthFilter, 3> lowpass_;
+  double theta_unwrapped_ = 0.0;
+  bool have_filtered_ = false;
+  double t_prev_s_ = 0.0;
+  Pose2 filtered_prev_;
+  FusionOutput out_;
+};
+
+}  // namespace canefollow

@@ -1,0 +1,386 @@
+#include "canefollow/fusion/leg_fusion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "canefollow/perception/pose.hpp"
+
+namespace canefollow {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+const Pose2 kNaNPose{kNaN, kNaN, kNaN};
+const Vec3 kNaNVec3(kNaN, kNaN, kNaN);
+
+// reject_flip: scales of the distance of a candidate leg state to the predicted one.
+constexpr double kReferencePositionScaleM = 0.03;
+constexpr double kReferenceAngleScaleRad = 0.25;
+// The joint solve starts from at most this many per-tag solutions (lowest error first).
+constexpr int kMaxJointStarts = 3;
+
+void require(bool ok, const char* field, double value, const char* range) {
+  if (ok) return;
+  std::ostringstream os;
+  os << field << " = " << value << " is out of range: allowed " << range;
+  throw std::invalid_argument(os.str());
+}
+
+}  // namespace
+
+FusionSwitches FusionSwitches::from(const Config& cfg) {
+  FusionSwitches s;
+  s.joint_solve = resolve(cfg.fusion.joint_solve, cfg.method);
+  s.circular_mean = resolve(cfg.fusion.circular_mean, cfg.method);
+  s.reject_flip = resolve(cfg.fusion.reject_flip, cfg.method);
+  s.kalman = resolve(cfg.fusion.kalman, cfg.method);
+  return s;
+}
+
+LegFusion::LegFusion(const Config& cfg)
+    : cfg_(cfg),
+      sw_(FusionSwitches::from(cfg)),
+      kalman_{LegKalman(cfg.fusion.kf), LegKalman(cfg.fusion.kf)},
+      design_(cfg.filter.order, cfg.filter.cutoff_hz, cfg.rate_hz),
+      lowpass_{ButterworthFilter(design_), ButterworthFilter(design_), ButterworthFilter(design_)} {
+  const FusionConfig& f = cfg.fusion;
+  require(f.delta1_ms > 0.0, "fusion.delta1_ms", f.delta1_ms, "> 0");
+  require(f.delta2_ms > 0.0, "fusion.delta2_ms", f.delta2_ms, "> 0");
+  require(f.standing_width_m >= 0.0 && f.standing_width_m < 1.0, "fusion.standing_width_m",
+          f.standing_width_m, "[0, 1)");
+  require(f.max_leg_tilt_deg > 0.0 && f.max_leg_tilt_deg <= 90.0, "fusion.max_leg_tilt_deg",
+          f.max_leg_tilt_deg, "(0, 90]");
+  require(f.kf.gate_chi2 > 0.0, "fusion.kf.gate_chi2", f.kf.gate_chi2, "> 0");
+  require(f.kf.max_predict_s >= 0.0, "fusion.kf.max_predict_s", f.kf.max_predict_s, ">= 0");
+  require(f.kf.meas_noise_m > 0.0, "fusion.kf.meas_noise_m", f.kf.meas_noise_m, "> 0");
+  require(f.kf.meas_noise_deg > 0.0, "fusion.kf.meas_noise_deg", f.kf.meas_noise_deg, "> 0");
+  require(f.kf.reinit_after_gated >= 1, "fusion.kf.reinit_after_gated", f.kf.reinit_after_gated,
+          ">= 1");
+  require(cfg.tags.size_m > 0.0, "tags.size_m", cfg.tags.size_m, "> 0");
+  occlusion_.delta1_s = f.delta1_ms * 1e-3;
+  occlusion_.delta2_s = f.delta2_ms * 1e-3;
+  occlusion_.standing_width_m = f.standing_width_m;
+  occlusion_.wrap_angles = sw_.circular_mean;
+  for (const CameraConfig& c : cfg.cameras) X_body_cam_.push_back(c.X_body_cam());
+  const bool mirrored = cfg.side == Side::kLeft;
+  for (int leg = 0; leg < 2; ++leg) {
+    for (int slot = 0; slot < 2; ++slot) {
+      const auto l = static_cast<std::size_t>(leg);
+      const auto s = static_cast<std::size_t>(slot);
+      X_tag_leg_[l][s] =
+          X_tag_leg(slot == 0 ? TagSlot::kFirst : TagSlot::kSecond, mirrored,
+                    cfg.person.calf_radius_m, cfg.attachment.l_t_m, cfg.attachment.d_t_m);
+      X_leg_tag_[l][s] = X_tag_leg_[l][s].inverse();
+    }
+  }
+  out_.detections.reserve(64);
+  reset();
+}
+
+void LegFusion::reset() {
+  for (auto& w : windows_) w.clear();
+  for (auto& k : kalman_) k.reset();
+  for (auto& f : lowpass_) f.reset();
+  have_filtered_ = false;
+  theta_unwrapped_ = 0.0;
+  t_prev_s_ = 0.0;
+  filtered_prev_ = kNaNPose;
+  out_.detections.clear();
+  for (auto& l : out_.legs) l = LegEstimate{kNaNPose, LegSource::kLost, 0, kNaNVec3};
+  out_.P_hc_raw = out_.P_hc_filtered = kNaNPose;
+  out_.person_velocity = kNaNVec3;
+}
+
+Pose3 LegFusion::X_body_leg_of(const TagPose& pose, int solution) const {
+  const TagAssignment a = assign_tag(pose.detection.tag_id, cfg_.tags);
+  const auto leg = static_cast<std::size_t>(a.leg == Leg::kRight ? 1 : 0);
+  const auto cam = static_cast<std::size_t>(pose.detection.camera);
+  // Eq. 2, then eqs. 3-4: X_body_leg = X_body_cam * X_cam_tag * X_tag_leg.
+  return X_body_cam_[cam] * pose.solutions[static_cast<std::size_t>(solution)].X_cam_tag *
+         X_tag_leg_[leg][static_cast<std::size_t>(a.slot)];
+}
+
+int LegFusion::select_solution(const TagPose& pose, const Pose2* reference) const {
+  const double cos_max_tilt = std::cos(deg_to_rad(cfg_.fusion.max_leg_tilt_deg));
+  std::array<bool, 2> valid{false, false};
+  std::array<double, 2> distance{0.0, 0.0};
+  for (int i = 0; i < pose.n_solutions && i < 2; ++i) {
+    const Pose3& X_cam_tag = pose.solutions[static_cast<std::size_t>(i)].X_cam_tag;
+    // The tag's z points into the tag: facing the camera means it points away from it.
+    const bool faces_camera = X_cam_tag.linear().col(2).dot(X_cam_tag.translation()) > 0.0;
+    const Pose3 X_body_leg = X_body_leg_of(pose, i);
+    const bool upright = X_body_leg.linear()(2, 2) >= cos_max_tilt;  // leg z . body z
+    valid[static_cast<std::size_t>(i)] = faces_camera && upright;
+    if (reference != nullptr) {
+      const Pose2 z = leg_state(X_body_leg);
+      const double dp = std::hypot(z.x - reference->x, z.y - reference->y);
+      const double da = wrap_angle(z.theta - reference->theta);
+      distance[static_cast<std::size_t>(i)] =
+          dp * dp / (kReferencePositionScaleM * kReferencePositionScaleM) +
+          da * da / (kReferenceAngleScaleRad * kReferenceAngleScaleRad);
+    }
+  }
+  if (valid[0] && valid[1]) {
+    if (reference != nullptr) return distance[1] < distance[0] ? 1 : 0;
+    return 0;  // solutions are best first: the lower reprojection error
+  }
+  if (valid[0]) return 0;
+  if (valid[1]) return 1;
+  return -1;
+}
+
+bool LegFusion::fuse_leg_measurement(Leg leg, const LegTick& tick, std::span<const TagPose> poses,
+                                     Pose2& z) {
+  if (tick.n == 0) return false;
+  const auto& records = out_.detections;
+  if (sw_.joint_solve) {
+    // One solve over every corner of the leg's used detections, all cameras.
+    corners_.clear();
+    const std::array<Vec3, 4> p_tag_corners = tag_object_corners(cfg_.tags.size_m);
+    const auto l = static_cast<std::size_t>(leg);
+    for (int k = 0; k < tick.n; ++k) {
+      const TagPose& pose =
+          poses[static_cast<std::size_t>(tick.records[static_cast<std::size_t>(k)])];
+      const auto cam = static_cast<std::size_t>(pose.detection.camera);
+      const TagAssignment a = assign_tag(pose.detection.tag_id, cfg_.tags);
+      const std::vector<Vec2> uv = undistort_to_normalized(
+          {pose.detection.corners_px.begin(), pose.detection.corners_px.end()}, cfg_.cameras[cam]);
+      const Pose3 X_cam_body = X_body_cam_[cam].inverse();
+      for (std::size_t c = 0; c < 4 && c < uv.size(); ++c) {
+        corners_.add({X_leg_tag_[l][static_cast<std::size_t>(a.slot)] * p_tag_corners[c],
+                      X_cam_body, uv[c]});
+      }
+    }
+    // Start from the kept per-tag solutions with the lowest reprojection errors; keep the
+    // solve with the lowest final cost.
+    std::array<int, 16> order = tick.records;
+    std::sort(order.begin(), order.begin() + tick.n, [&](int a, int b) {
+      return records[static_cast<std::size_t>(a)].reproj_err_px <
+             records[static_cast<std::size_t>(b)].reproj_err_px;
+    });
+    double best_rms = std::numeric_limits<double>::infinity();
+    Pose3 best = Pose3::Identity();
+    for (int k = 0; k < tick.n && k < kMaxJointStarts; ++k) {
+      const auto r = static_cast<std::size_t>(order[static_cast<std::size_t>(k)]);
+      const JointSolveResult res =
+          joint_solve_leg(corners_, X_body_leg_of(poses[r], records[r].solution));
+      if (res.rms_normalized < best_rms && res.X_body_leg.matrix().allFinite()) {
+        best_rms = res.rms_normalized;
+        best = res.X_body_leg;
+      }
+    }
+    if (!std::isfinite(best_rms)) return false;
+    z = leg_state(best);
+    return true;
+  }
+  // Eqs. 5-8: the mean over the leg's detections of z = [x, y, J_Theta(R_body_leg)].
+  double sx = 0.0, sy = 0.0, st = 0.0, ss = 0.0, sc = 0.0;
+  for (int k = 0; k < tick.n; ++k) {
+    const auto r = static_cast<std::size_t>(tick.records[static_cast<std::size_t>(k)]);
+    const Pose2 zi = leg_state(X_body_leg_of(poses[r], records[r].solution));
+    sx += zi.x;
+    sy += zi.y;
+    st += zi.theta;
+    ss += std::sin(zi.theta);
+    sc += std::cos(zi.theta);
+  }
+  const double n = static_cast<double>(tick.n);
+  z.x = sx / n;  // Eq. 5
+  z.y = sy / n;  // Eq. 6
+  // Eq. 8: the paper's arithmetic mean of theta; the improved method's circular mean.
+  z.theta = sw_.circular_mean ? std::atan2(ss, sc) : st / n;
+  if (sw_.circular_mean && ss == 0.0 && sc == 0.0) return false;
+  return true;
+}
+
+const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses) {
+  out_.t_s = t_s;
+  out_.detections.clear();
+  std::array<LegTick, 2> ticks{};
+
+  // The reference for flip rejection: the leg's predicted state, if recent.
+  std::array<Pose2, 2> reference{};
+  std::array<bool, 2> have_reference{false, false};
+  for (std::size_t l = 0; l < 2; ++l) {
+    if (sw_.kalman) {
+      kalman_[l].predict(t_s);
+      if (kalman_[l].initialised() && !kalman_[l].beyond_horizon(t_s)) {
+        reference[l] = kalman_[l].state();
+        have_reference[l] = true;
+      }
+    } else if (windows_[l].size() > 0 && t_s - windows_[l].t(0) < occlusion_.delta1_s) {
+      reference[l] = windows_[l].z(0);
+      have_reference[l] = true;
+    }
+  }
+
+  for (const TagPose& pose : poses) {
+    DetectionRecord rec;
+    rec.camera = pose.detection.camera;
+    rec.tag_id = pose.detection.tag_id;
+    rec.decision_margin = pose.detection.decision_margin;
+    const TagAssignment a = assign_tag(pose.detection.tag_id, cfg_.tags);
+    rec.leg = a.leg;
+    const bool camera_ok =
+        pose.detection.camera >= 0 && pose.detection.camera < static_cast<int>(X_body_cam_.size());
+    if (camera_ok && pose.n_solutions > 0) {
+      const auto cam = static_cast<std::size_t>(pose.detection.camera);
+      rec.X_body_tag = X_body_cam_[cam] * pose.solutions[0].X_cam_tag;  // Eq. 2
+      rec.reproj_err_px = pose.solutions[0].reproj_err_px;
+    }
+    if (a.leg == Leg::kNone) {
+      rec.verdict = DetectionVerdict::kUnknownId;
+    } else if (!camera_ok || pose.n_solutions <= 0) {
+      rec.verdict = DetectionVerdict::kNoSolution;
+    } else {
+      const auto l = static_cast<std::size_t>(a.leg);
+      // The paper takes IPPE's best solution only; the improved method rejects the flip.
+      const int s =
+          sw_.reject_flip ? select_solution(pose, have_reference[l] ? &reference[l] : nullptr) : 0;
+      if (s < 0) {
+        rec.verdict = DetectionVerdict::kFlipRejected;
+      } else {
+        const auto cam = static_cast<std::size_t>(pose.detection.camera);
+        rec.solution = s;
+        rec.X_body_tag = X_body_cam_[cam] * pose.solutions[static_cast<std::size_t>(s)].X_cam_tag;
+        rec.reproj_err_px = pose.solutions[static_cast<std::size_t>(s)].reproj_err_px;
+        // Eq. 2: outlier rejection by the detection region R1.
+        if (!in_detection_region(rec.X_body_tag.translation(), cfg_.detection_region,
+                                 cfg_.side_sign())) {
+          rec.verdict = DetectionVerdict::kOutsideRegion;
+        } else if (ticks[l].n < static_cast<int>(ticks[l].records.size())) {
+          rec.verdict = DetectionVerdict::kUsed;
+          rec.used = true;
+          ticks[l].records[static_cast<std::size_t>(ticks[l].n++)] =
+              static_cast<int>(out_.detections.size());
+        }
+      }
+    }
+    out_.detections.push_back(rec);
+  }
+
+  // This tick's fix per leg.
+  std::array<Pose2, 2> fix{};
+  std::array<bool, 2> have_fix{false, false};
+  for (std::size_t l = 0; l < 2; ++l) {
+    have_fix[l] = fuse_leg_measurement(static_cast<Leg>(l), ticks[l], poses, fix[l]);
+  }
+
+  std::array<LegEstimate, 2>& legs = out_.legs;
+  if (sw_.kalman) {
+    for (std::size_t l = 0; l < 2; ++l) {
+      LegEstimate& e = legs[l];
+      e.n_used = ticks[l].n;
+      e.source = LegSource::kLost;
+      if (have_fix[l]) {
+        const LegKalman::UpdateResult r = kalman_[l].update(t_s, fix[l]);
+        if (r == LegKalman::UpdateResult::kGated) {
+          // A gated fix counts as rejected.
+          for (int k = 0; k < ticks[l].n; ++k) {
+            DetectionRecord& rec = out_.detections[static_cast<std::size_t>(
+                ticks[l].records[static_cast<std::size_t>(k)])];
+            rec.used = false;
+            rec.verdict = DetectionVerdict::kGated;
+          }
+          e.n_used = 0;
+          have_fix[l] = false;
+        } else {
+          e.source = LegSource::kDetected;
+        }
+      }
+    }
+    for (std::size_t l = 0; l < 2; ++l) {
+      LegEstimate& e = legs[l];
+      const std::size_t o = 1 - l;
+      if (e.source == LegSource::kDetected) {
+        e.z = kalman_[l].state();
+        e.velocity = kalman_[l].velocity();
+      } else if (!kalman_[l].initialised()) {
+        e = LegEstimate{kNaNPose, LegSource::kLost, 0, kNaNVec3};
+      } else if (!kalman_[l].beyond_horizon(t_s)) {
+        e.z = kalman_[l].state();
+        e.velocity = kalman_[l].velocity();
+        e.source = LegSource::kPredicted;
+      } else if (legs[o].source == LegSource::kDetected) {
+        // Missing beyond the prediction horizon with the other leg seen: the user has
+        // stopped (eq. 10's first rule).
+        e.z = standing_beside(static_cast<Leg>(l), kalman_[o].state(), occlusion_.standing_width_m);
+        e.velocity = Vec3::Zero();
+        e.source = LegSource::kStanding;
+      } else {
+        e.z = kalman_[l].state();  // the prediction stopped at the horizon
+        e.velocity = Vec3::Zero();
+        e.source = LegSource::kHeld;
+      }
+    }
+  } else {
+    // Eqs. 9-10, the paper's rule table.
+    for (std::size_t l = 0; l < 2; ++l) {
+      if (have_fix[l]) windows_[l].add(t_s, fix[l]);
+    }
+    for (std::size_t l = 0; l < 2; ++l) {
+      LegEstimate& e = legs[l];
+      e.n_used = ticks[l].n;
+      e.velocity = kNaNVec3;
+      if (have_fix[l]) {
+        e.z = fix[l];
+        e.source = LegSource::kDetected;
+        continue;
+      }
+      const std::size_t o = 1 - l;
+      const LegStateResult r = compensate_missing_leg(static_cast<Leg>(l), windows_[l], t_s,
+                                                      have_fix[o] ? &fix[o] : nullptr, occlusion_);
+      e.source = r.source;
+      e.z = r.source == LegSource::kLost ? kNaNPose : r.z;
+    }
+  }
+
+  // Eq. 11: the point-foot model, P_hc = (z_l + z_r) / 2.
+  const Pose2& zl = legs[0].z;
+  const Pose2& zr = legs[1].z;
+  if (legs[0].source != LegSource::kLost && legs[1].source != LegSource::kLost) {
+    out_.P_hc_raw.x = 0.5 * (zl.x + zr.x);
+    out_.P_hc_raw.y = 0.5 * (zl.y + zr.y);
+    // The paper's arithmetic mean of theta; the improved method's circular mean (the bisector
+    // of the two headings; for exactly opposite headings, the left leg's heading).
+    out_.P_hc_raw.theta = sw_.circular_mean
+                              ? wrap_angle(zl.theta + 0.5 * wrap_angle(zr.theta - zl.theta))
+                              : 0.5 * (zl.theta + zr.theta);
+  } else {
+    out_.P_hc_raw = kNaNPose;
+  }
+
+  // Low-pass, theta unwrapped before filtering.
+  if (is_finite(out_.P_hc_raw)) {
+    theta_unwrapped_ =
+        have_filtered_ ? unwrap_near(out_.P_hc_raw.theta, theta_unwrapped_) : out_.P_hc_raw.theta;
+    Pose2 f{lowpass_[0].filter(out_.P_hc_raw.x), lowpass_[1].filter(out_.P_hc_raw.y),
+            lowpass_[2].filter(theta_unwrapped_)};
+    const double dt = t_s - t_prev_s_;
+    // Person velocity: the legs' Kalman velocities averaged, else the filtered P_hc's
+    // backward difference.
+    if (sw_.kalman) {
+      out_.person_velocity = (legs[0].velocity.allFinite() && legs[1].velocity.allFinite())
+                                 ? Vec3(0.5 * (legs[0].velocity + legs[1].velocity))
+                                 : kNaNVec3;
+    } else if (have_filtered_ && dt > 0.0) {
+      out_.person_velocity = Vec3((f.x - filtered_prev_.x) / dt, (f.y - filtered_prev_.y) / dt,
+                                  (f.theta - filtered_prev_.theta) / dt);
+    } else {
+      out_.person_velocity = kNaNVec3;
+    }
+    filtered_prev_ = f;  // theta kept unwrapped for the difference
+    have_filtered_ = true;
+    out_.P_hc_filtered = {f.x, f.y, wrap_angle(f.theta)};
+  } else {
+    out_.P_hc_filtered = kNaNPose;
+    out_.person_velocity = kNaNVec3;
+  }
+  t_prev_s_ = t_s;
+  return out_;
+}
+
+}  // namespace canefollow
