@@ -1,0 +1,350 @@
+#include "canefollow/control/following_controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <functional>
+#include <limits>
+#include <stdexcept>
+
+namespace canefollow {
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+Config config_for(Method m) {
+  Config cfg;
+  cfg.method = m;
+  return cfg;
+}
+
+// A controller that is proportional only (kp = 1) on every axis, so one tick shows the sign.
+Config proportional_only(Method m) {
+  Config cfg = config_for(m);
+  cfg.control.pid_x = {1.0, 0.0, 0.0, 10.0, 0.0, 10.0};
+  cfg.control.pid_y = {1.0, 0.0, 0.0, 10.0, 0.0, 10.0};
+  cfg.control.pid_theta = {1.0, 0.0, 0.0, 10.0, 0.0, 10.0};
+  return cfg;
+}
+
+FollowingInputs at(double x, double y, double theta) {
+  FollowingInputs in;
+  in.est_phc = {x, y, theta};
+  return in;
+}
+
+TEST(FollowingController, PersonAheadOfTargetDrivesForward) {
+  FollowingController c(proportional_only(Method::kPaper));
+  // x_hc = 0.45 > x_target = 0.35: e_x = -0.1, vx = -kp e_x = +0.1.
+  const BodyTwist v = c.step(0.01, at(0.45, 0.45, 0.0));
+  EXPECT_NEAR(v.vx_mps, 0.1, 1e-12);
+  EXPECT_NEAR(v.vy_mps, 0.0, 1e-12);
+  EXPECT_NEAR(v.wz_radps, 0.0, 1e-12);
+}
+
+TEST(FollowingController, PersonFurtherLeftThanTargetDrivesLeft) {
+  FollowingController c(proportional_only(Method::kPaper));
+  // y_hc = 0.55 > y_target = 0.45: e_y = -0.1, vy = +0.1 (left).
+  const BodyTwist v = c.step(0.01, at(0.35, 0.55, 0.0));
+  EXPECT_NEAR(v.vx_mps, 0.0, 1e-12);
+  EXPECT_NEAR(v.vy_mps, 0.1, 1e-12);
+}
+
+TEST(FollowingController, PersonTurnedLeftTurnsRobotCounterClockwise) {
+  FollowingController c(proportional_only(Method::kPaper));
+  // theta_hc = 0.2 > 0: e_theta = -0.2, wz = +0.2 (counter-clockwise).
+  const BodyTwist v = c.step(0.01, at(0.35, 0.45, 0.2));
+  EXPECT_NEAR(v.wz_radps, 0.2, 1e-12);
+}
+
+TEST(FollowingController, SideLeftMirrorsTheTargetY) {
+  Config cfg = proportional_only(Method::kPaper);
+  cfg.side = Side::kLeft;
+  FollowingController c(cfg);
+  EXPECT_DOUBLE_EQ(c.target().y, -0.45);
+  // The person exactly at the mirrored target: no command.
+  const BodyTwist v = c.step(0.01, at(0.35, -0.45, 0.0));
+  EXPECT_NEAR(v.vy_mps, 0.0, 1e-12);
+}
+
+TEST(FollowingController, HeadingErrorIsWrappedAcrossPi) {
+  Config cfg = proportional_only(Method::kPaper);
+  cfg.control.target.theta_deg = 179.0;
+  FollowingController c(cfg);
+  // Person at -179 deg is 2 deg counter-clockwise of a 179 deg target: wz = +2 deg/s * kp.
+  const BodyTwist v = c.step(0.01, at(0.35, 0.45, deg_to_rad(-179.0)));
+  EXPECT_NEAR(v.wz_radps, deg_to_rad(2.0), 1e-9);
+}
+
+TEST(FollowingController, PaperMethodIgnoresRateAndOdometry) {
+  FollowingController c(proportional_only(Method::kPaper));
+  FollowingInputs in = at(0.35, 0.45, 0.0);
+  in.phc_rate_body = {1.0, 1.0, 1.0};
+  in.robot_twist_meas = {1.0, 0.0, 0.5};
+  const BodyTwist v = c.step(0.01, in);
+  EXPECT_NEAR(v.vx_mps, 0.0, 1e-12);
+  EXPECT_NEAR(v.vy_mps, 0.0, 1e-12);
+  EXPECT_NEAR(v.wz_radps, 0.0, 1e-12);
+}
+
+TEST(FollowingController, FeedforwardIsThePersonsGroundVelocityInTheBodyFrame) {
+  Config cfg = proportional_only(Method::kImproved);
+  cfg.control.latency_compensation = Switch::kOff;
+  cfg.control.turn_coupling = Switch::kOff;
+  FollowingController c(cfg);
+  FollowingInputs in = at(0.35, 0.45, 0.0);  // on target: PID gives 0
+  in.phc_rate_body = {0.1, -0.2, 0.05};
+  in.robot_twist_meas = {1.0, 0.3, 0.5};
+  const BodyTwist v = c.step(0.01, in);
+  // u = rate + v_meas + wz x p: ux = 0.1 + 1.0 - 0.5 * 0.45 = 0.875,
+  // uy = -0.2 + 0.3 + 0.5 * 0.35 = 0.275, w_p = 0.05 + 0.5 = 0.55.
+  EXPECT_NEAR(v.vx_mps, 0.875, 1e-12);
+  EXPECT_NEAR(v.vy_mps, 0.275, 1e-12);
+  EXPECT_NEAR(v.wz_radps, 0.55, 1e-12);
+}
+
+TEST(FollowingController, TurnCouplingMovesTheOriginAroundTheTarget) {
+  Config cfg = proportional_only(Method::kImproved);
+  cfg.control.feedforward = Switch::kOff;
+  cfg.control.latency_compensation = Switch::kOff;
+  FollowingController c(cfg);
+  // Person on target in x, y, turned 0.2 rad: wz = 0.2; coupling adds
+  // (wz y*, -wz x*) = (0.2 * 0.45, -0.2 * 0.35) = (0.09, -0.07).
+  const BodyTwist v = c.step(0.01, at(0.35, 0.45, 0.2));
+  EXPECT_NEAR(v.wz_radps, 0.2, 1e-12);
+  EXPECT_NEAR(v.vx_mps, 0.09, 1e-12);
+  EXPECT_NEAR(v.vy_mps, -0.07, 1e-12);
+}
+
+TEST(FollowingController, LatencyCompensationPredictsWithTheRate) {
+  Config cfg = proportional_only(Method::kImproved);
+  cfg.control.feedforward = Switch::kOff;
+  cfg.control.turn_coupling = Switch::kOff;
+  cfg.control.latency_s = 0.1;
+  FollowingController c(cfg);
+  FollowingInputs in = at(0.35, 0.45, 0.0);
+  in.phc_rate_body = {1.0, -0.5, 0.0};
+  const BodyTwist v = c.step(0.01, in);
+  // Predicted x = 0.35 + 0.1 * 1.0 = 0.45: vx = 0.1; y = 0.45 - 0.05: vy = -0.05.
+  EXPECT_NEAR(v.vx_mps, 0.1, 1e-12);
+  EXPECT_NEAR(v.vy_mps, -0.05, 1e-12);
+  EXPECT_NEAR(c.last_controlled_pose().x, 0.45, 1e-12);
+}
+
+TEST(FollowingController, NonFiniteInputsGiveFiniteCommands) {
+  FollowingController c(config_for(Method::kImproved));
+  EXPECT_TRUE(is_finite(c.step(0.01, FollowingInputs{})));
+  FollowingInputs in = at(0.5, 0.4, 0.0);
+  in.phc_rate_body = {kNan, 0.0, 0.0};
+  in.robot_twist_meas = {std::numeric_limits<double>::infinity(), 0.0, 0.0};
+  const BodyTwist v = c.step(0.01, in);
+  EXPECT_TRUE(is_finite(v));
+  // Without a usable rate or twist it is the PID alone: vx = kp * 0.15 + ki * 0.15 * dt.
+  EXPECT_NEAR(v.vx_mps, 3.0 * 0.15 + 0.5 * 0.15 * 0.01, 1e-9);
+  EXPECT_TRUE(is_finite(c.step(kNan, in)));
+}
+
+TEST(FollowingController, RejectsNegativeLatency) {
+  Config cfg;
+  cfg.control.latency_s = -0.01;
+  EXPECT_THROW(FollowingController c(cfg), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------
+// Closed loop with a tiny ideal kinematic robot: the commanded body twist reaches the robot
+// through a first-order lag (50 ms), the robot pose integrates the actual twist, and the
+// controller sees the true relative pose delayed by latency_s, with its rate as the finite
+// difference of that delayed estimate, and the robot's actual (current) twist as odometry.
+
+struct PersonTrack {
+  // World pose of the person at time t: position (m) and heading (rad).
+  std::function<Pose2(double)> pose;
+};
+
+struct TrialResult {
+  double mean_pos_err_m = 0.0;  // mean Euclidean position error over the steady window
+  double mean_theta_err_rad = 0.0;
+  double max_abs_cmd = 0.0;
+  bool finite = true;
+};
+
+constexpr double kDt = 1.0 / 120.0;
+constexpr double kLagS = 0.050;
+
+TrialResult run_trial(const Config& cfg, const PersonTrack& person, double duration_s,
+                      double steady_from_s) {
+  FollowingController c(cfg);
+  const Pose2 target = cfg.target_body();
+  // The robot starts with the person exactly at the target pose.
+  const Pose2 person0 = person.pose(0.0);
+  Pose2 X_world_body = compose(person0, inverse(target));
+  BodyTwist v_act{};
+  const int delay_ticks = static_cast<int>(std::lround(cfg.control.latency_s / kDt));
+  std::deque<Pose2> history;  // true relative poses, newest at the back
+  Pose2 prev_est{kNan, kNan, kNan};
+  TrialResult res;
+  int n = 0;
+  const int ticks = static_cast<int>(duration_s / kDt);
+  for (int k = 0; k <= ticks; ++k) {
+    const double t = k * kDt;
+    const Pose2 X_world_person = person.pose(t);
+    Pose2 rel = compose(inverse(X_world_body), X_world_person);
+    if (!history.empty()) rel.theta = unwrap_near(rel.theta, history.back().theta);
+    history.push_back(rel);
+    if (static_cast<int>(history.size()) > delay_ticks + 1) history.pop_front();
+    const Pose2 est = history.front();  // latency_s old (or the oldest at the start)
+
+    FollowingInputs in;
+    in.est_phc = est;
+    if (is_finite(prev_est)) {
+      in.phc_rate_body = {(est.x - prev_est.x) / kDt, (est.y - prev_est.y) / kDt,
+                          (est.theta - prev_est.theta) / kDt};
+    }
+    in.robot_twist_meas = v_act;
+    prev_est = est;
+    const BodyTwist cmd = c.step(kDt, in);
+    res.finite = res.finite && is_finite(cmd);
+    res.max_abs_cmd = std::max({res.max_abs_cmd, std::abs(cmd.vx_mps), std::abs(cmd.vy_mps)});
+
+    if (t >= steady_from_s) {
+      res.mean_pos_err_m += std::hypot(rel.x - target.x, rel.y - target.y);
+      res.mean_theta_err_rad += std::abs(wrap_angle(rel.theta - target.theta));
+      ++n;
+    }
+    // Plant: first-order lag on the twist, then integrate the pose (midpoint heading).
+    const double a = 1.0 - std::exp(-kDt / kLagS);
+    v_act.vx_mps += a * (cmd.vx_mps - v_act.vx_mps);
+    v_act.vy_mps += a * (cmd.vy_mps - v_act.vy_mps);
+    v_act.wz_radps += a * (cmd.wz_radps - v_act.wz_radps);
+    const double th = X_world_body.theta + 0.5 * v_act.wz_radps * kDt;
+    X_world_body.x += (std::cos(th) * v_act.vx_mps - std::sin(th) * v_act.vy_mps) * kDt;
+    X_world_body.y += (std::sin(th) * v_act.vx_mps + std::cos(th) * v_act.vy_mps) * kDt;
+    X_world_body.theta = wrap_angle(X_world_body.theta + v_act.wz_radps * kDt);
+  }
+  res.mean_pos_err_m /= n;
+  res.mean_theta_err_rad /= n;
+  return res;
+}
+
+// Straight line along world x at 1.2 m/s (a step from standing at t = 0).
+PersonTrack straight_walk() {
+  return {[](double t) { return Pose2{1.2 * t, 0.0, 0.0}; }};
+}
+// Counter-clockwise circle of radius 5 m at 1 m/s (the robot, on the person's right, walks
+// the outside of the turn), starting at the origin heading +x.
+PersonTrack circle_walk() {
+  return {[](double t) {
+    const double w = 1.0 / 5.0;
+    return Pose2{5.0 * std::sin(w * t), 5.0 - 5.0 * std::cos(w * t), w * t};
+  }};
+}
+
+// Speed varying as the paper's Test 1 sinusoids, 1.0 +- 0.5 m/s at 0.5 Hz, straight along x:
+// x(t) = t + 0.5 / (2 pi 0.5) (1 - cos(2 pi 0.5 t)).
+PersonTrack sinusoidal_walk() {
+  return {[](double t) {
+    const double w = 2.0 * kPi * 0.5;
+    return Pose2{t + 0.5 / w * (1.0 - std::cos(w * t)), 0.0, 0.0};
+  }};
+}
+
+Config with_switches(Switch ff, Switch lat, Switch turn) {
+  Config cfg = config_for(Method::kImproved);
+  cfg.control.feedforward = ff;
+  cfg.control.latency_compensation = lat;
+  cfg.control.turn_coupling = turn;
+  return cfg;
+}
+
+void report(const char* name, const TrialResult& r) {
+  std::printf("[ trial    ] %-34s mean |e_p| = %7.2f mm  mean |e_theta| = %6.3f deg\n", name,
+              1e3 * r.mean_pos_err_m, rad_to_deg(r.mean_theta_err_rad));
+}
+
+constexpr double kDurationS = 20.0;
+constexpr double kSteadyFromS = 10.0;
+
+TEST(FollowingControllerClosedLoop, ImprovedBeatsPaperOnStraightWalk) {
+  const TrialResult paper =
+      run_trial(config_for(Method::kPaper), straight_walk(), kDurationS, kSteadyFromS);
+  const TrialResult improved =
+      run_trial(config_for(Method::kImproved), straight_walk(), kDurationS, kSteadyFromS);
+  report("straight 1.2 m/s, paper", paper);
+  report("straight 1.2 m/s, improved", improved);
+  ASSERT_TRUE(paper.finite && improved.finite);
+  EXPECT_LT(improved.mean_pos_err_m, 0.5 * paper.mean_pos_err_m);
+}
+
+TEST(FollowingControllerClosedLoop, ImprovedBeatsPaperOnCircle) {
+  const TrialResult paper =
+      run_trial(config_for(Method::kPaper), circle_walk(), kDurationS, kSteadyFromS);
+  const TrialResult improved =
+      run_trial(config_for(Method::kImproved), circle_walk(), kDurationS, kSteadyFromS);
+  report("circle r=5 m 1 m/s, paper", paper);
+  report("circle r=5 m 1 m/s, improved", improved);
+  ASSERT_TRUE(paper.finite && improved.finite);
+  EXPECT_LT(improved.mean_pos_err_m, 0.5 * paper.mean_pos_err_m);
+}
+
+double steady_error(const PersonTrack& track, Switch ff, Switch lat, Switch turn) {
+  const TrialResult r = run_trial(with_switches(ff, lat, turn), track, kDurationS, kSteadyFromS);
+  EXPECT_TRUE(r.finite);
+  return r.mean_pos_err_m;
+}
+
+constexpr Switch kOn = Switch::kOn;
+constexpr Switch kOff = Switch::kOff;
+
+TEST(FollowingControllerClosedLoop, FeedforwardReducesTheErrorOnEveryTrack) {
+  for (const PersonTrack& track : {straight_walk(), circle_walk(), sinusoidal_walk()}) {
+    // Against the paper PID alone, and removed from the full improved controller.
+    EXPECT_LT(steady_error(track, kOn, kOff, kOff), 0.2 * steady_error(track, kOff, kOff, kOff));
+    EXPECT_LT(steady_error(track, kOn, kOn, kOn), 0.2 * steady_error(track, kOff, kOn, kOn));
+  }
+}
+
+TEST(FollowingControllerClosedLoop, TurnCouplingReducesTheErrorOnTheCircle) {
+  const PersonTrack track = circle_walk();
+  EXPECT_LT(steady_error(track, kOff, kOff, kOn), steady_error(track, kOff, kOff, kOff));
+  EXPECT_LT(steady_error(track, kOn, kOn, kOn), 0.5 * steady_error(track, kOn, kOn, kOff));
+}
+
+TEST(FollowingControllerClosedLoop, LatencyCompensationReducesTheErrorWhenSpeedVaries) {
+  // On constant-velocity tracks the relative pose is constant in steady state, so the
+  // prediction has nothing to do there; with varying speed it does.
+  const PersonTrack track = sinusoidal_walk();
+  EXPECT_LT(steady_error(track, kOn, kOn, kOn), steady_error(track, kOn, kOff, kOn));
+}
+
+TEST(FollowingControllerClosedLoop, ReportEachSwitchAloneAndRemoved) {
+  struct Case {
+    const char* name;
+    Switch ff, lat, turn;
+  };
+  const Case cases[] = {
+      {"paper (all off)", Switch::kOff, Switch::kOff, Switch::kOff},
+      {"feedforward only", Switch::kOn, Switch::kOff, Switch::kOff},
+      {"latency only", Switch::kOff, Switch::kOn, Switch::kOff},
+      {"turn coupling only", Switch::kOff, Switch::kOff, Switch::kOn},
+      {"improved without feedforward", Switch::kOff, Switch::kOn, Switch::kOn},
+      {"improved without latency", Switch::kOn, Switch::kOff, Switch::kOn},
+      {"improved without turn coupling", Switch::kOn, Switch::kOn, Switch::kOff},
+      {"improved (all on)", Switch::kOn, Switch::kOn, Switch::kOn},
+  };
+  for (const auto& track :
+       {std::make_pair("straight", straight_walk()), std::make_pair("circle", circle_walk()),
+        std::make_pair("sinusoid", sinusoidal_walk())}) {
+    for (const Case& cs : cases) {
+      const TrialResult r =
+          run_trial(with_switches(cs.ff, cs.lat, cs.turn), track.second, kDurationS, kSteadyFromS);
+      char name[80];
+      std::snprintf(name, sizeof name, "%s: %s", track.first, cs.name);
+      report(name, r);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace canefollow
