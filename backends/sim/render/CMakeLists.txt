@@ -1,0 +1,6 @@
+# Image-mode renderer of the simulator (owned by perception).
+cf_library(sim_render
+  SOURCES src/render.cpp
+  DEPS canefollow::perception canefollow::geometry canefollow::config opencv_core
+  PRIVATE_DEPS opencv_imgproc opencv_calib3d fmt::fmt)
+cf_test(sim_render_test SOURCES test/render_test.cpp DEPS canefollow::sim_render)

@@ -1,0 +1,120 @@
+// Tests of the image-mode renderer: what it draws must be what the real detector and pose
+// solve recover (spec/simulation.md, "Cameras and detections").
+#include "canefollow/sim/render.hpp"
+
+#include <gtest/gtest.h>
+
+#include "canefollow/perception/detector.hpp"
+#include "canefollow/perception/pose.hpp"
+
+namespace canefollow::sim {
+namespace {
+
+CameraConfig distorted_camera() {
+  CameraConfig c;  // 640x480, fx = fy = 420
+  c.distortion = {-0.28, 0.09, 0.0012, -0.0008, -0.012};
+  return c;
+}
+
+RenderTag tag_at(const Vec3& p_cam_m, double yaw_about_y_rad, int id) {
+  RenderTag t;
+  t.id = id;
+  t.size_m = 0.04;
+  t.X_world_tag.linear() = Eigen::AngleAxisd(yaw_about_y_rad, Vec3::UnitY()).toRotationMatrix();
+  t.X_world_tag.translation() = p_cam_m;
+  return t;
+}
+
+double max_corner_error(const std::array<Vec2, 4>& a, const std::array<Vec2, 4>& b) {
+  double m = 0.0;
+  for (size_t k = 0; k < 4; ++k) m = std::max(m, (a[k] - b[k]).norm());
+  return m;
+}
+
+struct Outcome {
+  std::vector<TagDetection> found;
+  std::array<Vec2, 4> truth;
+};
+
+Outcome render_and_detect(const CameraConfig& cam, const RenderTag& tag,
+                          const std::vector<RenderCylinder>& occluders, unsigned seed) {
+  Renderer renderer(cam);
+  std::mt19937 rng(seed);
+  RenderSettings settings;  // noise 2 grey levels, no blur
+  const cv::Mat img = renderer.render(Pose3::Identity(), {tag}, occluders, settings, rng);
+  EXPECT_EQ(img.type(), CV_8UC1);
+  EXPECT_EQ(img.cols, 640);
+  EXPECT_EQ(img.rows, 480);
+  Detector detector;
+  return {detector.detect(img, 0), renderer.true_corners_px(Pose3::Identity(), tag)};
+}
+
+TEST(Renderer, FrontalTagAtHalfMetreIsDetectedAtItsTrueCornersAndPose) {
+  const CameraConfig cam;  // no distortion
+  const RenderTag tag = tag_at(Vec3(0.03, -0.02, 0.5), 0.0, 3);
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const Outcome o = render_and_detect(cam, tag, {}, seed);
+    ASSERT_EQ(o.found.size(), 1u) << "seed " << seed;
+    EXPECT_EQ(o.found[0].tag_id, 3);
+    EXPECT_LT(max_corner_error(o.found[0].corners_px, o.truth), 0.5) << "seed " << seed;
+    const TagPose pose = solve_tag_pose(o.found[0], cam, tag.size_m);
+    ASSERT_GE(pose.n_solutions, 1);
+    const Pose3& X = pose.solutions[0].X_cam_tag;
+    EXPECT_LT((X.translation() - tag.X_world_tag.translation()).norm(), 0.005) << "seed " << seed;
+    EXPECT_LT(Eigen::AngleAxisd(X.linear()).angle(), 5.0 * M_PI / 180.0) << "seed " << seed;
+  }
+}
+
+TEST(Renderer, DistortedOffCentreTiltedTagLandsOnItsDistortedProjection) {
+  // Near the image corner with k1 = -0.28 the distortion moves the tag by ~20 px, so a
+  // renderer that ignored it would miss the 0.5 px bound by far.
+  const CameraConfig cam = distorted_camera();
+  const RenderTag tag = tag_at(Vec3(0.2, 0.13, 0.45), 0.35, 11);
+  const Outcome o = render_and_detect(cam, tag, {}, 7);
+  ASSERT_EQ(o.found.size(), 1u);
+  EXPECT_LT(max_corner_error(o.found[0].corners_px, o.truth), 0.5);
+  const std::vector<Vec2> pinhole =
+      project_to_pixels({tag.X_world_tag.translation()}, CameraConfig{});
+  EXPECT_GT((pinhole[0] - o.found[0].center_px).norm(), 10.0);
+  const TagPose pose = solve_tag_pose(o.found[0], cam, tag.size_m);
+  ASSERT_GE(pose.n_solutions, 1);
+  EXPECT_LT((pose.solutions[0].X_cam_tag.translation() - tag.X_world_tag.translation()).norm(),
+            0.008);
+}
+
+TEST(Renderer, CylinderInFrontHidesTheTagAndBehindItDoesNot) {
+  const CameraConfig cam;
+  const RenderTag tag = tag_at(Vec3(0.0, 0.0, 0.5), 0.0, 0);
+  RenderCylinder calf;
+  calf.radius_m = 0.03;  // 6 cm wide at 0.3 m: covers the 4 cm tag entirely
+  calf.p_world_a = Vec3(0.0, -0.3, 0.3);
+  calf.p_world_b = Vec3(0.0, 0.3, 0.3);
+  EXPECT_TRUE(render_and_detect(cam, tag, {calf}, 4).found.empty());
+  calf.p_world_a.z() = calf.p_world_b.z() = 0.7;  // behind the tag: drawn first, overdrawn
+  EXPECT_EQ(render_and_detect(cam, tag, {calf}, 4).found.size(), 1u);
+}
+
+TEST(Renderer, TagSeenFromBehindIsNotDrawn) {
+  const RenderTag tag = tag_at(Vec3(0.0, 0.0, 0.5), M_PI, 0);
+  EXPECT_TRUE(render_and_detect(CameraConfig{}, tag, {}, 5).found.empty());
+}
+
+TEST(Renderer, SameSeedSameImageOtherSeedOther) {
+  Renderer renderer(CameraConfig{});
+  const RenderTag tag = tag_at(Vec3(0.0, 0.0, 0.5), 0.0, 0);
+  RenderSettings settings;
+  settings.motion_blur_px = 5.0;
+  std::mt19937 a(9), b(9), c(10);
+  const cv::Mat ia = renderer.render(Pose3::Identity(), {tag}, {}, settings, a);
+  const cv::Mat ib = renderer.render(Pose3::Identity(), {tag}, {}, settings, b);
+  const cv::Mat ic = renderer.render(Pose3::Identity(), {tag}, {}, settings, c);
+  EXPECT_EQ(cv::norm(ia, ib, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(ia, ic, cv::NORM_INF), 0.0);
+}
+
+TEST(Renderer, UnknownFamilyIsRejected) {
+  EXPECT_THROW(Renderer(CameraConfig{}, "tag99h1"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace canefollow::sim
