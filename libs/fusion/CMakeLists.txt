@@ -4,3 +4,5 @@ cf_library(fusion
   DEPS canefollow::geometry canefollow::config canefollow::perception)
 cf_test(fusion_tag_to_leg_test SOURCES test/tag_to_leg_test.cpp DEPS canefollow::fusion)
 cf_test(fusion_butterworth_test SOURCES test/butterworth_test.cpp DEPS canefollow::fusion)
+cf_test(fusion_occlusion_test SOURCES test/occlusion_test.cpp DEPS canefollow::fusion)
+cf_test(fusion_leg_fusion_test SOURCES test/leg_fusion_test.cpp DEPS canefollow::fusion)

@@ -1,0 +1,382 @@
+// The fusion pipeline end to end on synthetic scenes: known leg poses, tags placed with the
+// inverse of eqs. 3-4, corners projected with the default cameras of default_config() (their
+// intrinsics and distortion) via project_to_pixels, poses solved with solve_tag_pose.
+#include "canefollow/fusion/leg_fusion.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "canefollow/perception/pose.hpp"
+
+namespace canefollow {
+namespace {
+
+struct LegPose {
+  Vec3 p_body_leg;
+  double yaw_rad = 0.0;
+  double pitch_rad = 0.0;  // the shank's fore-aft tilt
+  Pose3 X() const { return pose_from_xyz_rpy(p_body_leg, Vec3(0.0, pitch_rad, yaw_rad)); }
+};
+
+// A tag is seen when it is in front of the camera, faces it within kMaxViewDeg, and all its
+// corners land inside the image.
+constexpr double kMaxViewDeg = 70.0;
+
+std::vector<TagPose> render(const Config& cfg, const LegPose& left, const LegPose& right,
+                            double noise_px, std::mt19937* rng, bool see_left = true,
+                            bool see_right = true) {
+  std::vector<TagPose> poses;
+  std::normal_distribution<double> noise(0.0, noise_px);
+  const bool mirrored = cfg.side == Side::kLeft;
+  const std::array<Vec3, 4> corners = tag_object_corners(cfg.tags.size_m);
+  for (int leg = 0; leg < 2; ++leg) {
+    if ((leg == 0 && !see_left) || (leg == 1 && !see_right)) continue;
+    const Pose3 X_body_leg = (leg == 0 ? left : right).X();
+    const std::vector<int>& ids = leg == 0 ? cfg.tags.left_ids : cfg.tags.right_ids;
+    for (int slot = 0; slot < 2; ++slot) {
+      const Pose3 X_body_tag =
+          X_body_leg * X_tag_leg(slot == 0 ? TagSlot::kFirst : TagSlot::kSecond, mirrored,
+                                 cfg.person.calf_radius_m, cfg.attachment.l_t_m,
+                                 cfg.attachment.d_t_m)
+                           .inverse();
+      for (int cam = 0; cam < static_cast<int>(cfg.cameras.size()); ++cam) {
+        const CameraConfig& c = cfg.cameras[static_cast<std::size_t>(cam)];
+        const Pose3 X_cam_tag = c.X_body_cam().inverse() * X_body_tag;
+        const Vec3 to_camera = -X_cam_tag.translation().normalized();
+        const Vec3 outward = -X_cam_tag.linear().col(2);
+        if (X_cam_tag.translation().z() <= 0.0 ||
+            outward.dot(to_camera) < std::cos(deg_to_rad(kMaxViewDeg)))
+          continue;
+        std::vector<Vec3> p_cam;
+        for (const Vec3& q : corners) p_cam.push_back(X_cam_tag * q);
+        const std::vector<Vec2> px = project_to_pixels(p_cam, c);
+        bool inside = true;
+        TagDetection d;
+        d.camera = cam;
+        d.tag_id = ids[static_cast<std::size_t>(slot)];
+        d.decision_margin = 80.0;
+        for (std::size_t i = 0; i < 4; ++i) {
+          Vec2 p = px[i];
+          if (rng != nullptr && noise_px > 0.0) p += Vec2(noise(*rng), noise(*rng));
+          inside = inside && p.allFinite() && p.x() >= 0 && p.y() >= 0 && p.x() < c.width &&
+                   p.y() < c.height;
+          d.corners_px[i] = p;
+        }
+        if (!inside) continue;
+        d.center_px =
+            0.25 * (d.corners_px[0] + d.corners_px[1] + d.corners_px[2] + d.corners_px[3]);
+        poses.push_back(solve_tag_pose(d, c, cfg.tags.size_m));
+      }
+    }
+  }
+  return poses;
+}
+
+Config config_for(Method m, Side side = Side::kRight) {
+  Config cfg = default_config();
+  cfg.method = m;
+  cfg.side = side;
+  return cfg;
+}
+
+// The user ahead-left of the robot (spec section 4: target (0.35, 0.45)), legs 0.2 m apart.
+const LegPose kLeft{Vec3(0.40, 0.55, 0.30), deg_to_rad(5.0), 0.0};
+const LegPose kRight{Vec3(0.30, 0.35, 0.30), deg_to_rad(-8.0), 0.0};
+
+double position_error_m(const Pose2& z, const LegPose& truth) {
+  return std::hypot(z.x - truth.p_body_leg.x(), z.y - truth.p_body_leg.y());
+}
+double angle_error_rad(const Pose2& z, const LegPose& truth) {
+  return std::abs(wrap_angle(z.theta - truth.yaw_rad));
+}
+
+TEST(LegFusionScene, NoiselessSceneGivesBothLegsWithinAMillimetreAndHalfADegreeBothMethods) {
+  for (Method m : {Method::kPaper, Method::kImproved}) {
+    for (Side side : {Side::kRight, Side::kLeft}) {
+      const Config cfg = config_for(m, side);
+      const double sy = cfg.side_sign();
+      // side: left mirrors the scene: the user on the robot's right.
+      const LegPose left{Vec3(0.40, sy > 0 ? 0.55 : -0.35, 0.30), kLeft.yaw_rad, 0.0};
+      const LegPose right{Vec3(0.30, sy > 0 ? 0.35 : -0.55, 0.30), kRight.yaw_rad, 0.0};
+      const std::vector<TagPose> poses = render(cfg, left, right, 0.0, nullptr);
+      LegFusion fusion(cfg);
+      const FusionOutput& out = fusion.update(1.0, poses);
+      for (Leg leg : {Leg::kLeft, Leg::kRight}) {
+        const LegEstimate& e = out.leg(leg);
+        const LegPose& truth = leg == Leg::kLeft ? left : right;
+        ASSERT_EQ(e.source, LegSource::kDetected) << to_string(leg);
+        EXPECT_GE(e.n_used, 1);
+        EXPECT_LT(position_error_m(e.z, truth), 0.001) << static_cast<int>(m) << to_string(leg);
+        EXPECT_LT(rad_to_deg(angle_error_rad(e.z, truth)), 0.5);
+      }
+      // Eq. 11: the midpoint of the legs, and the filter's first output equals its input.
+      EXPECT_NEAR(out.P_hc_raw.x, 0.35, 0.001);
+      EXPECT_NEAR(out.P_hc_raw.y, sy * 0.45, 0.001);
+      EXPECT_NEAR(out.P_hc_filtered.x, out.P_hc_raw.x, 1e-12);
+      for (const DetectionRecord& r : out.detections) EXPECT_TRUE(r.used);
+    }
+  }
+}
+
+TEST(LegFusionScene, NoiselessTiltedShankIsRecoveredByBothMethods) {
+  // The shank tilts fore-aft by up to 35 deg in gait; the yaw of the tilted leg is still J_Theta.
+  const LegPose left{Vec3(0.40, 0.55, 0.30), deg_to_rad(10.0), deg_to_rad(30.0)};
+  const LegPose right{Vec3(0.30, 0.35, 0.30), 0.0, deg_to_rad(-30.0)};
+  for (Method m : {Method::kPaper, Method::kImproved}) {
+    const Config cfg = config_for(m);
+    LegFusion fusion(cfg);
+    const FusionOutput& out = fusion.update(0.0, render(cfg, left, right, 0.0, nullptr));
+    EXPECT_LT(position_error_m(out.leg(Leg::kLeft).z, left), 0.001);
+    EXPECT_LT(rad_to_deg(angle_error_rad(out.leg(Leg::kLeft).z, left)), 0.5);
+    EXPECT_LT(position_error_m(out.leg(Leg::kRight).z, right), 0.001);
+  }
+}
+
+TEST(LegFusionScene, WithPixelNoiseTheImprovedFixIsMoreAccurateThanThePapers) {
+  // 0.3 px corner noise, 200 trials of random leg placements around the default scene; each
+  // trial a fresh pipeline (so the Kalman filter does not average over trials: this compares
+  // single-tick fixes).
+  std::mt19937 rng(12345);
+  std::uniform_real_distribution<double> jitter_m(-0.05, 0.05);
+  std::uniform_real_distribution<double> yaw_deg(-20.0, 20.0);
+  std::uniform_real_distribution<double> pitch_deg(-25.0, 25.0);
+  double sum_pos[2] = {0.0, 0.0}, sum_ang[2] = {0.0, 0.0};
+  int n[2] = {0, 0};
+  const Config cfg_paper = config_for(Method::kPaper);
+  const Config cfg_improved = config_for(Method::kImproved);
+  for (int trial = 0; trial < 200; ++trial) {
+    const LegPose left{kLeft.p_body_leg + Vec3(jitter_m(rng), jitter_m(rng), 0.0),
+                       deg_to_rad(yaw_deg(rng)), deg_to_rad(pitch_deg(rng))};
+    const LegPose right{kRight.p_body_leg + Vec3(jitter_m(rng), jitter_m(rng), 0.0),
+                        deg_to_rad(yaw_deg(rng)), deg_to_rad(pitch_deg(rng))};
+    // The same noisy corners for both methods.
+    const std::vector<TagPose> poses = render(cfg_paper, left, right, 0.3, &rng);
+    for (int k = 0; k < 2; ++k) {
+      LegFusion fusion(k == 0 ? cfg_paper : cfg_improved);
+      const FusionOutput& out = fusion.update(0.0, poses);
+      for (Leg leg : {Leg::kLeft, Leg::kRight}) {
+        const LegEstimate& e = out.leg(leg);
+        if (e.source != LegSource::kDetected) continue;
+        const LegPose& truth = leg == Leg::kLeft ? left : right;
+        sum_pos[k] += position_error_m(e.z, truth);
+        sum_ang[k] += angle_error_rad(e.z, truth);
+        ++n[k];
+      }
+    }
+  }
+  ASSERT_GT(n[0], 300);
+  ASSERT_GT(n[1], 300);
+  const double pos_paper_mm = 1e3 * sum_pos[0] / n[0], pos_improved_mm = 1e3 * sum_pos[1] / n[1];
+  const double ang_paper_deg = rad_to_deg(sum_ang[0] / n[0]);
+  const double ang_improved_deg = rad_to_deg(sum_ang[1] / n[1]);
+  std::printf(
+      "0.3 px noise, mean leg error: paper %.2f mm %.2f deg (%d fixes), improved %.2f mm "
+      "%.2f deg (%d fixes)\n",
+      pos_paper_mm, ang_paper_deg, n[0], pos_improved_mm, ang_improved_deg, n[1]);
+  EXPECT_LT(pos_improved_mm, pos_paper_mm);
+  EXPECT_LT(ang_improved_deg, ang_paper_deg);
+}
+
+TEST(LegFusionScene, TagOutsideTheDetectionRegionIsDroppedAndUnknownIdsReportedAsNone) {
+  Config cfg = config_for(Method::kPaper);
+  cfg.detection_region.x_m = {-0.40, 0.35};  // the left leg's tags (x about 0.36-0.44) fall out
+  std::vector<TagPose> poses = render(cfg, kLeft, kRight, 0.0, nullptr);
+  TagPose stranger = poses.front();
+  stranger.detection.tag_id = 7;
+  poses.push_back(stranger);
+  LegFusion fusion(cfg);
+  const FusionOutput& out = fusion.update(0.0, poses);
+  int outside = 0;
+  for (const DetectionRecord& r : out.detections) {
+    if (r.tag_id == 7) {
+      EXPECT_EQ(r.leg, Leg::kNone);
+      EXPECT_FALSE(r.used);
+      EXPECT_EQ(r.verdict, DetectionVerdict::kUnknownId);
+    } else if (r.leg == Leg::kLeft && r.X_body_tag.translation().x() > 0.35) {
+      EXPECT_FALSE(r.used);
+      EXPECT_EQ(r.verdict, DetectionVerdict::kOutsideRegion);
+      ++outside;
+    }
+  }
+  EXPECT_GT(outside, 0);
+  EXPECT_EQ(out.leg(Leg::kLeft).source, LegSource::kLost);
+  EXPECT_EQ(out.leg(Leg::kRight).source, LegSource::kDetected);
+  EXPECT_FALSE(out.valid());  // no P_hc while one leg has never been seen
+}
+
+// A TagPose of `leg` seen by `camera` whose solutions are the truth and a flipped pose that
+// tilts the calf by `flip_deg` about the camera's x axis through the tag centre.
+TagPose fabricated(const Config& cfg, int camera, int tag_id, TagSlot slot, const LegPose& leg,
+                   double flip_deg, bool flipped_first) {
+  const Pose3 X_cam_body = cfg.cameras[static_cast<std::size_t>(camera)].X_body_cam().inverse();
+  const Pose3 X_cam_tag =
+      X_cam_body * leg.X() *
+      X_tag_leg(slot, false, cfg.person.calf_radius_m, cfg.attachment.l_t_m, cfg.attachment.d_t_m)
+          .inverse();
+  Pose3 flipped = X_cam_tag;
+  flipped.linear() = Eigen::AngleAxisd(deg_to_rad(flip_deg), Vec3::UnitX()) * X_cam_tag.linear();
+  TagPose p;
+  p.detection.camera = camera;
+  p.detection.tag_id = tag_id;
+  p.n_solutions = 2;
+  p.solutions[flipped_first ? 0 : 1] = {flipped, 0.20};
+  p.solutions[flipped_first ? 1 : 0] = {X_cam_tag, 0.25};
+  return p;
+}
+
+TEST(LegFusionFlip, TheWrongBestSolutionIsRejectedByTheImprovedMethodOnly) {
+  // Joint solve off (the fabricated detections have no corners), so the kept solution is what
+  // enters the mean.
+  for (Method m : {Method::kPaper, Method::kImproved}) {
+    Config cfg = config_for(m);
+    cfg.fusion.joint_solve = Switch::kOff;
+    LegFusion fusion(cfg);
+    // A flip that tilts the calf 70 deg (beyond max_leg_tilt_deg = 50), listed first.
+    const std::vector<TagPose> poses{fabricated(cfg, 0, 0, TagSlot::kFirst, kLeft, 70.0, true),
+                                     fabricated(cfg, 0, 2, TagSlot::kFirst, kRight, 0.0, false)};
+    const FusionOutput& out = fusion.update(0.0, poses);
+    const double err = position_error_m(out.leg(Leg::kLeft).z, kLeft);
+    if (m == Method::kPaper) {
+      EXPECT_EQ(out.detections[0].solution, 0);
+      EXPECT_GT(err, 0.02);  // the leg centre 64 mm behind a tag tilted 70 deg moves by cm
+    } else {
+      EXPECT_EQ(out.detections[0].solution, 1);
+      EXPECT_LT(err, 1e-9);
+    }
+  }
+}
+
+TEST(LegFusionFlip, ADetectionWithBothSolutionsTiltedIsRejected) {
+  Config cfg = config_for(Method::kImproved);
+  cfg.fusion.joint_solve = Switch::kOff;
+  LegFusion fusion(cfg);
+  TagPose bad = fabricated(cfg, 0, 0, TagSlot::kFirst, kLeft, 70.0, true);
+  bad.solutions[1].X_cam_tag.linear() =
+      Eigen::AngleAxisd(deg_to_rad(-65.0), Vec3::UnitX()) * bad.solutions[1].X_cam_tag.linear();
+  const std::vector<TagPose> poses{bad};
+  const FusionOutput& out = fusion.update(0.0, poses);
+  EXPECT_FALSE(out.detections[0].used);
+  EXPECT_EQ(out.detections[0].verdict, DetectionVerdict::kFlipRejected);
+  EXPECT_EQ(out.leg(Leg::kLeft).source, LegSource::kLost);
+}
+
+TEST(LegFusionFlip, TwoUprightSolutionsAreDecidedByThePredictedLegState) {
+  // Yaw flips keep the calf upright; the Kalman prediction decides.
+  Config cfg = config_for(Method::kImproved);
+  cfg.fusion.joint_solve = Switch::kOff;
+  LegFusion fusion(cfg);
+  const auto yaw_flipped = [&](bool first) {
+    TagPose p = fabricated(cfg, 0, 0, TagSlot::kFirst, kLeft, 0.0, first);
+    Pose3& X = p.solutions[first ? 0 : 1].X_cam_tag;
+    X.linear() =
+        Eigen::AngleAxisd(deg_to_rad(30.0), Vec3::UnitY()) * X.linear();  // camera y is down
+    return p;
+  };
+  const std::vector<TagPose> good{yaw_flipped(false)};  // the truth first: initialises the track
+  fusion.update(0.0, good);
+  const std::vector<TagPose> swapped{yaw_flipped(true)};
+  const FusionOutput& out = fusion.update(1.0 / 120.0, swapped);
+  EXPECT_EQ(out.detections[0].solution, 1);
+  EXPECT_LT(position_error_m(out.leg(Leg::kLeft).z, kLeft), 1e-3);
+}
+
+TEST(LegFusionAngles, NearPiTheCircularMeanIsRightAndTheArithmeticWrong) {
+  // Two detections of the left leg at 179 deg and -179 deg (true mean 180 deg; arithmetic 0),
+  // and the right leg at -179 deg: the eq. 11 midpoint is about 180 deg (arithmetic: -89.5).
+  for (Switch circular : {Switch::kOff, Switch::kOn}) {
+    Config cfg = config_for(Method::kPaper);
+    cfg.fusion.circular_mean = circular;
+    cfg.fusion.reject_flip = Switch::kOff;  // the fabricated legs face away from the cameras
+    LegFusion fusion(cfg);
+    LegPose l1 = kLeft, l2 = kLeft, r = kRight;
+    l1.yaw_rad = deg_to_rad(179.0);
+    l2.yaw_rad = deg_to_rad(-179.0);
+    r.yaw_rad = deg_to_rad(-179.0);
+    const std::vector<TagPose> poses{fabricated(cfg, 0, 0, TagSlot::kFirst, l1, 0.0, false),
+                                     fabricated(cfg, 1, 1, TagSlot::kSecond, l2, 0.0, false),
+                                     fabricated(cfg, 0, 2, TagSlot::kFirst, r, 0.0, false)};
+    const FusionOutput& out = fusion.update(0.0, poses);
+    const double left_deg = rad_to_deg(out.leg(Leg::kLeft).z.theta);
+    const double phc_deg = rad_to_deg(out.P_hc_raw.theta);
+    if (circular == Switch::kOn) {
+      EXPECT_NEAR(std::abs(left_deg), 180.0, 1e-6);
+      EXPECT_NEAR(phc_deg, -179.5, 1e-6);  // the bisector of 180 and -179 deg
+    } else {
+      EXPECT_NEAR(left_deg, 0.0, 1e-6);   // the paper's arithmetic mean: pointing backwards
+      EXPECT_NEAR(phc_deg, -89.5, 1e-6);  // (0 + -179) / 2
+    }
+  }
+}
+
+// Mid-swing: the left leg swings forward at 1 m/s past the standing right leg (the stance
+// leg) and is occluded for 200 ms.
+double occlusion_error_m(Method m) {
+  const Config cfg = config_for(m);
+  LegFusion fusion(cfg);
+  const double dt = 1.0 / 120.0;
+  const LegPose right{Vec3(0.45, 0.35, 0.30), 0.0, 0.0};
+  double sum = 0.0;
+  int n = 0;
+  for (int i = 0; i < 54; ++i) {  // 0.45 s; the left leg from x = 0.25 m to 0.69 m
+    const double t = i * dt;
+    const LegPose left{Vec3(0.25 + 1.0 * t, 0.55, 0.30), 0.0, 0.0};
+    const bool occluded = i >= 24 && i < 48;  // t in [0.2, 0.4)
+    const FusionOutput& out = fusion.update(t, render(cfg, left, right, 0.0, nullptr, !occluded));
+    EXPECT_EQ(out.leg(Leg::kRight).source, LegSource::kDetected) << t;
+    if (!occluded) {
+      EXPECT_EQ(out.leg(Leg::kLeft).source, LegSource::kDetected) << t;
+    } else {
+      sum += position_error_m(out.leg(Leg::kLeft).z, left);
+      ++n;
+    }
+  }
+  return sum / n;
+}
+
+TEST(LegFusionOcclusion, KalmanBridgesA200MsOcclusionAtOneMetrePerSecondBetterThanTheRuleTable) {
+  const double paper_m = occlusion_error_m(Method::kPaper);
+  const double improved_m = occlusion_error_m(Method::kImproved);
+  std::printf(
+      "200 ms occlusion at 1 m/s, mean left-leg error: rule table %.1f mm, Kalman %.1f mm\n",
+      1e3 * paper_m, 1e3 * improved_m);
+  // Rule table, last detection at frame 23: frames 24-34 extrapolate exactly (dT1 < 100 ms),
+  // frames 35 or 36 to 47 stand beside the right leg at x = 0.45 m while the truth is
+  // 0.25 + i / 120 m: errors 0.092-0.192 m, a mean over the 24 frames of 0.073-0.077 m.
+  EXPECT_NEAR(paper_m, 0.075, 0.004);
+  EXPECT_LT(improved_m, 0.2 * paper_m);
+}
+
+TEST(LegFusionOcclusion, BothLegsMissingEachHoldsItsOwnStateAndNothingIsLost) {
+  const Config cfg = config_for(Method::kPaper);
+  LegFusion fusion(cfg);
+  fusion.update(0.0, render(cfg, kLeft, kRight, 0.0, nullptr));
+  const FusionOutput& out = fusion.update(0.5, {});
+  EXPECT_EQ(out.leg(Leg::kLeft).source, LegSource::kHeld);
+  EXPECT_EQ(out.leg(Leg::kRight).source, LegSource::kHeld);
+  EXPECT_NEAR(out.leg(Leg::kLeft).z.x, kLeft.p_body_leg.x(), 1e-3);
+  EXPECT_TRUE(out.valid());
+}
+
+TEST(LegFusionOcclusion, ImprovedMethodStandsAMissingLegBesideTheOtherBeyondTheHorizon) {
+  const Config cfg = config_for(Method::kImproved);  // max_predict_s = 0.4
+  LegFusion fusion(cfg);
+  fusion.update(0.0, render(cfg, kLeft, kRight, 0.0, nullptr));
+  const FusionOutput& a = fusion.update(0.3, render(cfg, kLeft, kRight, 0.0, nullptr, false));
+  EXPECT_EQ(a.leg(Leg::kLeft).source, LegSource::kPredicted);
+  const FusionOutput& b = fusion.update(0.5, render(cfg, kLeft, kRight, 0.0, nullptr, false));
+  EXPECT_EQ(b.leg(Leg::kLeft).source, LegSource::kStanding);
+  EXPECT_NEAR(b.leg(Leg::kLeft).z.y, kRight.p_body_leg.y() + 0.20,
+              1e-3);  // +d: left of the right leg
+}
+
+TEST(LegFusionConfig, RefusesTheCutoffAtNyquist) {
+  Config cfg = default_config();
+  cfg.filter.cutoff_hz = 100.0;  // the paper's value at 120 Hz
+  EXPECT_THROW(LegFusion{cfg}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace canefollow
