@@ -5,3 +5,10 @@ target_compile_definitions(perception_bench PRIVATE
   CANEFOLLOW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 target_link_libraries(perception_bench PRIVATE canefollow::perception apriltag::apriltag
   opencv_imgcodecs benchmark::benchmark)
+
+if(TARGET cf_sim_render)
+  add_executable(render_bench render_bench.cpp)
+  target_compile_options(render_bench PRIVATE ${CANEFOLLOW_WARNINGS})
+  target_link_libraries(render_bench PRIVATE canefollow::sim_render canefollow::perception
+    benchmark::benchmark)
+endif()
