@@ -1,1 +1,9 @@
-cf_library(config SOURCES src/default_config.cpp DEPS canefollow::geometry)
+cf_library(config
+  SOURCES src/default_config.cpp src/config_yaml.cpp
+  DEPS canefollow::geometry yaml-cpp)
+cf_test(config_test SOURCES test/config_yaml_test.cpp DEPS canefollow::config)
+
+# Prints describe_config_keys(): the key table of docs/configuration.md.
+add_executable(cf_config_keys tools/config_keys.cpp)
+target_compile_options(cf_config_keys PRIVATE ${CANEFOLLOW_WARNINGS})
+target_link_libraries(cf_config_keys PRIVATE canefollow::config)

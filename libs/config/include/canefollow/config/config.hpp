@@ -158,6 +158,7 @@ struct BaseConfig {
 struct SafetyConfig {
   double lost_timeout_s = 0.5;          // no leg detected this long: controlled stop
   double reacquire_s = 0.5;             // both legs seen this long before following again
+  double reacquire_max_gap_s = 0.1;     // longest detection gap that does not break the reacquire run
   double handle_force_limit_n = 120.0;  // horizontal handle load that brakes and holds
   double handle_force_release_n = 60.0; // the load must fall below this to release
   double link_timeout_s = 0.1;          // STATUS silence that counts as a lost link
