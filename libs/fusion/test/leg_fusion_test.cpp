@@ -372,6 +372,28 @@ TEST(LegFusionOcclusion, ImprovedMethodStandsAMissingLegBesideTheOtherBeyondTheH
               1e-3);  // +d: left of the right leg
 }
 
+TEST(LegFusionVelocity, PersonVelocityIsTheWalkingSpeedInBothMethods) {
+  // Both legs move at 0.5 m/s along x (the user walking away from a standing robot).
+  for (Method m : {Method::kPaper, Method::kImproved}) {
+    const Config cfg = config_for(m);
+    LegFusion fusion(cfg);
+    EXPECT_FALSE(fusion.update(0.0, {}).person_velocity.allFinite());  // unknown: NaN
+    const double dt = 1.0 / 120.0;
+    Vec3 v = Vec3::Zero();
+    for (int i = 1; i <= 36; ++i) {  // 0.3 s
+      const double t = i * dt;
+      const LegPose left{Vec3(0.40 + 0.5 * t, 0.55, 0.30), 0.0, 0.0};
+      const LegPose right{Vec3(0.30 + 0.5 * t, 0.35, 0.30), 0.0, 0.0};
+      v = fusion.update(t, render(cfg, left, right, 0.0, nullptr)).person_velocity;
+    }
+    // Kalman: the legs' velocities; paper: the difference of the filtered P_hc, whose slope
+    // on a ramp settles to the ramp's slope (unity DC gain) after the filter's transient.
+    EXPECT_NEAR(v.x(), 0.5, 0.02) << static_cast<int>(m);
+    EXPECT_NEAR(v.y(), 0.0, 0.02);
+    EXPECT_NEAR(v.z(), 0.0, 0.05);
+  }
+}
+
 TEST(LegFusionConfig, RefusesTheCutoffAtNyquist) {
   Config cfg = default_config();
   cfg.filter.cutoff_hz = 100.0;  // the paper's value at 120 Hz
