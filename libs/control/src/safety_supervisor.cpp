@@ -1,0 +1,190 @@
+#include "canefollow/control/safety_supervisor.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace canefollow {
+
+namespace {
+void require_positive(const char* field, double value) {
+  if (!std::isfinite(value) || value <= 0.0) {
+    throw std::invalid_argument(std::string(field) + " = " + std::to_string(value) +
+                                ": must be finite and > 0");
+  }
+}
+}  // namespace
+
+const char* to_string(SafetyState s) noexcept {
+  switch (s) {
+    case SafetyState::kIdle:
+      return "idle";
+    case SafetyState::kFollowing:
+      return "following";
+    case SafetyState::kStopping:
+      return "stopping";
+    case SafetyState::kStopped:
+      return "stopped";
+    case SafetyState::kEstop:
+      return "estop";
+    case SafetyState::kFault:
+      return "fault";
+  }
+  return "unknown";
+}
+
+SafetySupervisor::SafetySupervisor(const SafetyConfig& safety, const LimitsConfig& limits)
+    : cfg_(safety), lim_(limits) {
+  require_positive("safety.lost_timeout_s", safety.lost_timeout_s);
+  require_positive("safety.reacquire_s", safety.reacquire_s);
+  require_positive("safety.reacquire_max_gap_s", safety.reacquire_max_gap_s);
+  require_positive("safety.handle_force_limit_n", safety.handle_force_limit_n);
+  require_positive("safety.handle_force_release_n", safety.handle_force_release_n);
+  require_positive("limits.stop_decel_mps2", limits.stop_decel_mps2);
+  require_positive("limits.max_accel_mps2", limits.max_accel_mps2);
+  if (safety.handle_force_release_n > safety.handle_force_limit_n) {
+    throw std::invalid_argument(
+        "safety.handle_force_release_n = " + std::to_string(safety.handle_force_release_n) +
+        ": must be <= safety.handle_force_limit_n = " +
+        std::to_string(safety.handle_force_limit_n));
+  }
+}
+
+std::size_t SafetySupervisor::retained_events() const {
+  return total_events_ < kEventCapacity ? total_events_ : kEventCapacity;
+}
+
+const SafetyEvent& SafetySupervisor::event(std::size_t i) const {
+  const std::size_t oldest = total_events_ - retained_events();
+  return ring_[(oldest + i) % kEventCapacity];
+}
+
+SafetyDecision SafetySupervisor::decide(SafetyDecision d) const noexcept {
+  d.state = state_;
+  d.enable = true;
+  d.estop = false;
+  switch (state_) {
+    case SafetyState::kFollowing:
+      d.action = SafetyAction::kFollow;
+      d.decel_mps2 = lim_.max_accel_mps2;
+      break;
+    case SafetyState::kIdle:
+    case SafetyState::kStopping:
+    case SafetyState::kStopped:
+      d.action = braking_ ? SafetyAction::kBrake : SafetyAction::kStop;
+      d.decel_mps2 = braking_ ? lim_.max_accel_mps2 : lim_.stop_decel_mps2;
+      break;
+    case SafetyState::kEstop:
+    case SafetyState::kFault:
+      d.action = SafetyAction::kCut;
+      d.decel_mps2 = lim_.max_accel_mps2;
+      d.enable = false;
+      d.estop = state_ == SafetyState::kEstop;
+      break;
+  }
+  return d;
+}
+
+SafetyDecision SafetySupervisor::transition(double t_s, SafetyState to,
+                                            const char* cause) noexcept {
+  SafetyDecision d;
+  d.has_event = true;
+  d.event = {t_s, state_, to, cause};
+  ring_[total_events_ % kEventCapacity] = d.event;
+  ++total_events_;
+  state_ = to;
+  return decide(d);
+}
+
+SafetyDecision SafetySupervisor::step(double t_s, const SafetyInputs& in) noexcept {
+  // Detections: the time of the last one, and the current "steady" run.
+  const bool any = in.left_seen || in.right_seen;
+  if (any) {
+    if (!run_active_ || !seen_any_ || t_s - t_last_any_ > cfg_.reacquire_max_gap_s) {
+      run_active_ = true;
+      t_run_start_ = t_s;
+      run_left_ = false;
+      run_right_ = false;
+    }
+    run_left_ = run_left_ || in.left_seen;
+    run_right_ = run_right_ || in.right_seen;
+    seen_any_ = true;
+    t_last_any_ = t_s;
+  } else if (run_active_ && t_s - t_last_any_ > cfg_.reacquire_max_gap_s) {
+    run_active_ = false;
+  }
+  const bool lost = !seen_any_ || !(t_s - t_last_any_ < cfg_.lost_timeout_s);
+
+  // Handle load (horizontal magnitude); a non-finite force is treated as an overload.
+  const double force_n = std::hypot(in.force_x_n, in.force_y_n);
+  const bool overload = !std::isfinite(force_n) || force_n > cfg_.handle_force_limit_n;
+  if (overload) {
+    force_hold_ = true;
+  } else if (force_hold_ && force_n < cfg_.handle_force_release_n) {
+    force_hold_ = false;
+    t_release_ = t_s;
+  }
+  const bool hold = force_hold_ || t_s - t_release_ < cfg_.reacquire_s;
+
+  const bool steady = run_active_ && run_left_ && run_right_ &&
+                      t_s - t_run_start_ >= cfg_.reacquire_s && in.estimate_valid;
+  const bool can_follow = steady && !hold && in.status_valid;
+
+  const bool estop_rising = in.estop_active && !prev_estop_active_;
+  prev_estop_active_ = in.estop_active;
+  const bool fault_link = in.status_valid && !in.link_ok;
+
+  // 1. E-stop.
+  if (state_ != SafetyState::kEstop) {
+    if (in.operator_estop) return transition(t_s, SafetyState::kEstop, "operator e-stop");
+    if (in.remote_stop) return transition(t_s, SafetyState::kEstop, "remote stop");
+    if (estop_rising) return transition(t_s, SafetyState::kEstop, "mcu e-stop active");
+  } else {
+    if (in.operator_estop || in.remote_stop) return decide({});
+    braking_ = false;
+    return transition(t_s, SafetyState::kStopped, "e-stop released");
+  }
+  // 2. Fault.
+  if (state_ != SafetyState::kFault) {
+    if (fault_link) return transition(t_s, SafetyState::kFault, "link lost");
+    if (in.motor_fault) return transition(t_s, SafetyState::kFault, "motor fault");
+  } else {
+    if (fault_link || in.motor_fault) return decide({});
+    braking_ = false;
+    return transition(t_s, SafetyState::kStopped, "fault cleared");
+  }
+  // 3.-5. Following, stopping, stopped, idle.
+  switch (state_) {
+    case SafetyState::kFollowing:
+      if (overload) {
+        braking_ = true;
+        return transition(t_s, SafetyState::kStopping, "handle overload");
+      }
+      if (lost) return transition(t_s, SafetyState::kStopping, "person lost");
+      if (!in.estimate_valid) return transition(t_s, SafetyState::kStopping, "estimate invalid");
+      break;
+    case SafetyState::kStopping:
+      if (overload) braking_ = true;
+      if (can_follow) {
+        braking_ = false;
+        return transition(t_s, SafetyState::kFollowing, "person reacquired");
+      }
+      if (in.at_rest) return transition(t_s, SafetyState::kStopped, "at rest");
+      break;
+    case SafetyState::kStopped:
+      if (can_follow) {
+        braking_ = false;
+        return transition(t_s, SafetyState::kFollowing, "person reacquired");
+      }
+      break;
+    case SafetyState::kIdle:
+      if (can_follow) return transition(t_s, SafetyState::kFollowing, "person acquired");
+      break;
+    case SafetyState::kEstop:
+    case SafetyState::kFault:
+      break;
+  }
+  return decide({});
+}
+
+}  // namespace canefollow
