@@ -30,8 +30,19 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // Errors and number text
 
+/// Throws the one-line ConfigError (a newline or tab from the file is shown escaped).
 [[noreturn]] void fail(const std::string& message) {
-  throw ConfigError("config: " + message);
+  std::string line = "config: ";
+  for (char ch : message) {
+    if (ch == '\n') {
+      line += "\\n";
+    } else if (ch == '\t') {
+      line += "\\t";
+    } else {
+      line += ch;
+    }
+  }
+  throw ConfigError(line);
 }
 
 /// Shortest text that reads back to the same double (std::to_chars); YAML spellings for

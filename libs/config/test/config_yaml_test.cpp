@@ -454,6 +454,12 @@ TEST(ConfigErrors, UnknownKeyAtAnyLevelNamesTheKnownOnes) {
             "config: unknown key 'cameras[0].X_body_cam.q' (known: xyz_m, rpy_deg)");
 }
 
+TEST(ConfigErrors, MessageStaysOneLineWhateverTheFileHolds) {
+  // A quoted key with an escaped newline: the message shows it as \n.
+  EXPECT_EQ(error_of("filter: {\"order\\nx\": 1}"),
+            "config: unknown key 'filter.order\\nx' (known: order, cutoff_hz)");
+}
+
 TEST(ConfigErrors, DuplicateKeyIsRefused) {
   EXPECT_EQ(error_of("rate_hz: 120\nrate_hz: 100\n"), "config: duplicate key 'rate_hz'");
   EXPECT_EQ(error_of("filter: {order: 2, order: 3}"), "config: duplicate key 'filter.order'");
