@@ -813,6 +813,8 @@ Table<Config> make_root_table() {
       CF_PARAM(safety.lost_timeout_s, positive(), "no leg detected this long: controlled stop, s"),
       CF_PARAM(safety.reacquire_s, non_negative(),
                "both legs seen this long before following again, s"),
+      CF_PARAM(safety.reacquire_max_gap_s, non_negative(),
+               "longest detection gap that does not break the reacquire run, s"),
       CF_PARAM(safety.handle_force_limit_n, positive(),
                "horizontal handle load that brakes and holds the robot, N"),
       CF_PARAM(safety.handle_force_release_n, release_below_limit(),

@@ -141,6 +141,7 @@ void expect_same(const Config& a, const Config& b) {
   SAME(base.serial.baud);
   SAME(safety.lost_timeout_s);
   SAME(safety.reacquire_s);
+  SAME(safety.reacquire_max_gap_s);
   SAME(safety.handle_force_limit_n);
   SAME(safety.handle_force_release_n);
   SAME(safety.link_timeout_s);
@@ -230,6 +231,7 @@ Config odd_config() {
   c.base.serial.baud = 115200;
   c.safety.lost_timeout_s = 1.0 / 3.0;
   c.safety.reacquire_s = 0.2 / 3.0;
+  c.safety.reacquire_max_gap_s = 0.5 / 7.0;
   c.safety.handle_force_limit_n = 400.0 / 3.0;
   c.safety.handle_force_release_n = 100.0 / 3.0;
   c.safety.link_timeout_s = 0.1 / 7.0;
