@@ -1,1 +1,17 @@
-# filled in by its owner
+# The simulated world: person, paths and scenarios, robot body, geometric cameras
+# (spec/simulation.md). render/ (image mode) is added by its own engineer.
+cf_library(sim
+  SOURCES src/subject.cpp src/gait.cpp src/path.cpp src/scenario.cpp src/person.cpp
+          src/ground.cpp src/geometric_cameras.cpp src/world.cpp
+  DEPS canefollow::geometry canefollow::config canefollow::seam canefollow::kinematics
+       canefollow::perception canefollow::fusion
+  PRIVATE_DEPS yaml-cpp)
+cf_test(sim_test
+  SOURCES test/gait_test.cpp test/path_scenario_test.cpp test/cameras_test.cpp
+          test/world_test.cpp
+  DEPS canefollow::sim)
+if(CANEFOLLOW_BENCHMARKS)
+  add_executable(sim_world_bench bench/world_bench.cpp)
+  target_compile_options(sim_world_bench PRIVATE ${CANEFOLLOW_WARNINGS})
+  target_link_libraries(sim_world_bench PRIVATE canefollow::sim benchmark::benchmark)
+endif()

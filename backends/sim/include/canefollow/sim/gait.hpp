@@ -1,0 +1,36 @@
+#pragma once
+// Gait as a function of walking speed (sources in docs/simulation-parameters.md).
+//
+// Phase conventions: a leg's phase p in [0, 1) starts at its heel strike; it is in stance for
+// p < stance_fraction and in swing after. The stride phase of the person is the right leg's
+// phase; the left leg is half a stride behind.
+#include "canefollow/sim/subject.hpp"
+
+namespace canefollow::sim {
+
+struct GaitParameters {
+  double speed_mps = 0.0;
+  double cadence_steps_per_min = 0.0;
+  double step_length_m = 0.0;
+  double stride_time_s = 0.0;            // two steps
+  double stance_fraction = 0.0;          // of the gait cycle, (64.2 - 3.5 v) %
+  double double_support_fraction = 0.0;  // each of the two periods: stance - 0.5
+  double step_width_m = 0.0;
+  double shank_forward_rad = 0.0;   // shank angle at heel strike (foot ahead of the knee)
+  double shank_back_rad = 0.0;      // shank angle at toe-off (negative: foot behind)
+  double sway_amplitude_m = 0.0;    // lateral pelvis excursion towards the stance leg
+  double speed_fluctuation = 0.0;   // fore-aft pelvis speed swing, fraction of the mean
+  double calf_yaw_swing_rad = 0.0;  // amplitude of the calf's axial rotation
+};
+
+/// The gait of `subject` at a steady `speed_mps` (> 0; clamped to [0.1, 2.5] m/s, the range
+/// the relations were fitted on extended a little).
+GaitParameters gait_parameters(const Subject& subject, double speed_mps);
+
+/// Shank sagittal angle (rad, positive when the ankle is ahead of the knee) at leg phase
+/// `leg_phase` in [0, 1): forward at heel strike, back to its minimum at toe-off, forward
+/// again through swing. A shape-preserving cubic through key points of normal gait (see the
+/// .cpp), with the stance part stretched to the stance fraction.
+double shank_angle_rad(double leg_phase, const GaitParameters& gait);
+
+}  // namespace canefollow::sim

@@ -1,0 +1,136 @@
+#pragma once
+// Geometric camera sensing (spec/simulation.md, "Cameras and detections", mode `geometric`):
+// the tags' corners projected with each camera's OpenCV model, dropped when outside the
+// image, behind the camera, seen too obliquely, blurred beyond decoding or occluded (rays
+// against both calves and the attachments), with pixel noise, capture latency, dropped
+// frames, false and misplaced detections, and the scenario's camera failures and hidden
+// tags. Sources of every number: docs/simulation-parameters.md.
+#include <array>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "canefollow/backends/seam.hpp"
+#include "canefollow/config/config.hpp"
+#include "canefollow/geometry/geometry.hpp"
+#include "canefollow/sim/scenario.hpp"
+
+namespace canefollow::sim {
+
+struct CameraSensingParameters {
+  // Corner noise of a sharp, well-lit tag. Placeholder until the image mode measures it
+  // (the renderer's engineer will give the value): sub-pixel corner refinement of AprilTag 3
+  // reaches about 0.1-0.5 px on real images.
+  double pixel_noise_px = 0.3;
+  // Extra corner noise per pixel of motion blur (the edge is located somewhere inside the
+  // smear): an estimate, 0.15 px per px of blur.
+  double blur_noise_per_px = 0.15;
+  // Exposure of a 120 Hz USB camera in daylight with auto exposure: 2-4 ms (estimate; the
+  // frame period caps it at 8.3 ms).
+  double exposure_s = 0.003;
+  // Capture (mid-exposure) to delivery: a UVC camera at 120 Hz delivers a frame one to two
+  // frame periods after capture plus USB transfer and decode, 15-30 ms (estimate from
+  // UVC latency measurements of webcams at high frame rates).
+  double latency_s = 0.020;
+  double latency_jitter_s = 0.004;  // uniform +- this
+  // AprilTag detection fails beyond 65-75 deg between the view ray and the tag normal
+  // (Olson 2011, Wang & Olson 2016: detection rate vs off-axis angle).
+  double max_view_angle_deg = 70.0;
+  double image_margin_px = 2.0;  // a corner this close to the border fails the quad fit
+  double min_edge_px = 8.0;      // tag36h11 needs about 1 px per bit cell (8 cells)
+  // Motion blur: decoding fails progressively when the blur spans 0.7 to 1.5 bit cells.
+  double blur_fail_start_cells = 0.7;
+  double blur_fail_full_cells = 1.5;
+  double drop_rate = 0.002;     // frames lost on the USB link (isochronous drops): estimate
+  double false_rate = 0.003;    // frames with one false or misplaced detection (0.1-1 %)
+  double hamming1_rate = 0.01;  // true detections decoded with one corrected bit
+  // The printed tag: the black square of tags.size_m plus a one-cell white border
+  // (tag36h11: 10 cells across the printed area for 8 in the black square).
+  double plate_per_tag_size = 10.0 / 8.0;
+  int family_size = 587;  // tag36h11 has 587 codes
+};
+
+/// A tag in the scene.
+struct SceneTag {
+  int id = -1;
+  int leg = -1;  // 0 left, 1 right, -1 none
+  Pose3 X_world_tag = Pose3::Identity();
+};
+
+/// A calf as a capsule (cylinder between ankle and knee, of the true calf radius).
+struct SceneCalf {
+  Vec3 p_world_a = Vec3::Zero();
+  Vec3 p_world_b = Vec3::Zero();
+  double radius_m = 0.0;
+};
+
+/// What the cameras see at one instant.
+struct SceneSnapshot {
+  double t_s = 0.0;
+  Pose3 X_world_body = Pose3::Identity();  // with vibration: where the cameras really are
+  std::array<SceneTag, 4> tags;
+  int n_tags = 0;
+  std::array<SceneCalf, 2> calves;
+  int n_calves = 0;
+};
+
+/// A fixed-capacity ring of snapshots (no allocation after construction).
+class SceneHistory {
+ public:
+  explicit SceneHistory(std::size_t capacity = 512) : ring_(capacity) {}
+  void push(const SceneSnapshot& s);
+  bool empty() const { return size_ == 0; }
+  /// The newest snapshot at or before t (the oldest when t is older than the history).
+  const SceneSnapshot& at_or_before(double t_s) const;
+  /// The snapshot before `s` in time (s itself when it is the oldest). `s` must be from
+  /// at_or_before().
+  const SceneSnapshot& before(const SceneSnapshot& s) const;
+
+ private:
+  std::vector<SceneSnapshot> ring_;
+  std::size_t head_ = 0;  // next slot to write
+  std::size_t size_ = 0;
+};
+
+class GeometricCameras {
+ public:
+  /// Throws std::invalid_argument for a config without cameras or an event naming a camera
+  /// the config does not have.
+  GeometricCameras(const Config& config, const CameraSensingParameters& params,
+                   const std::vector<Event>& events, std::uint64_t seed);
+
+  /// Frames whose delivery time (capture + latency) has come by `t_s`, each describing the
+  /// scene at its capture time, in capture order. Clears `frames` first.
+  void read(double t_s, const SceneHistory& history, std::vector<CameraFrame>& frames);
+
+  /// The detections one camera makes of one snapshot (`earlier` gives the motion for blur),
+  /// appended to `out`; no events, drops or false detections. For tests and the image-mode
+  /// comparison. `rng` supplies the noise.
+  void detect(int camera, const SceneSnapshot& scene, const SceneSnapshot& earlier,
+              std::mt19937& rng, std::vector<TagDetection>& out) const;
+
+  /// Why a tag was not detected (for tests and diagnostics).
+  enum class Visibility { kVisible, kBehind, kOutside, kOblique, kTooSmall, kOccluded };
+  Visibility visibility(int camera, const SceneSnapshot& scene, int tag_index) const;
+
+  const CameraSensingParameters& params() const { return params_; }
+
+ private:
+  Visibility check(int camera, const SceneSnapshot& scene, int tag_index,
+                   std::array<Vec2, 4>* px_out) const;
+  bool occluded(const Vec3& p_world_from, const Vec3& p_world_to, const SceneSnapshot& scene,
+                int tag_index) const;
+  bool camera_failed(int camera, double t) const;
+  bool tag_hidden(int tag_id, int leg, double t) const;
+  void add_false_detection(int camera, std::vector<TagDetection>& out);
+
+  Config config_;
+  CameraSensingParameters params_;
+  std::vector<Event> events_;
+  std::vector<Pose3> X_body_cam_;
+  std::vector<double> next_capture_s_;
+  std::vector<double> next_latency_s_;
+  std::mt19937 rng_;
+};
+
+}  // namespace canefollow::sim

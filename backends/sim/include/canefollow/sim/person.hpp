@@ -1,0 +1,120 @@
+#pragma once
+// The walking person: pelvis along a path, legs around it (spec/simulation.md, "The person").
+//
+// Kinematic model, advanced in time by step(dt):
+// - Pelvis (the horizontal projection of the centre of mass) at arc length s on the path's
+//   centre line, heading = the path's direction, plus a lateral sway towards the stance leg
+//   and a fore-aft speed fluctuation at the step frequency, plus a stumble lurch.
+// - Stride phase advances at the cadence of the current walking speed. Each leg: stance
+//   (ankle fixed in the world at its foothold, shank rotating about it), swing (ankle on a
+//   minimum-jerk path from the old foothold to the next, planned at toe-off half a step
+//   length ahead of where the pelvis will be at heel strike, step width apart).
+// - Starting: from standing with the feet side by side, the speed rises over about one
+//   step and the right leg swings first. Stopping: the speed falls to zero over about one
+//   step; the remaining steps land at the stopping point so the feet end side by side.
+// Leg frame (spec/system.md section 2): on the calf axis at the attachment, z up along the
+// calf, x the leg's forward direction. The attachment is fixed on the calf at tag height
+// above the floor when the shank is vertical, so it dips and moves fore and aft as the
+// shank tilts (the real tag does; the source of the paper's push-off errors).
+#include <array>
+#include <cstdint>
+#include <random>
+
+#include "canefollow/geometry/geometry.hpp"
+#include "canefollow/sim/gait.hpp"
+#include "canefollow/sim/path.hpp"
+#include "canefollow/sim/subject.hpp"
+
+namespace canefollow::sim {
+
+enum class LegSide { kLeft = 0, kRight = 1 };
+
+struct LegState {
+  Pose3 X_world_leg = Pose3::Identity();  // at the attachment on the calf axis
+  Vec3 p_world_ankle = Vec3::Zero();
+  Vec3 p_world_knee = Vec3::Zero();
+  double shank_angle_rad = 0.0;  // sagittal, + when the ankle is ahead of the knee
+  bool stance = true;
+};
+
+enum class PersonMode { kStanding, kWalking, kStopping };
+
+struct PersonState {
+  double t_s = 0.0;
+  Pose2 X_world_pelvis;            // horizontal position and walking heading
+  double pelvis_ground_z_m = 0.0;  // ground height under the pelvis
+  Vec2 v_world_pelvis = Vec2::Zero();
+  double s_m = 0.0;           // arc length of the pelvis along the path (no sway)
+  double speed_mps = 0.0;     // mean walking speed (without the step fluctuation)
+  double stride_phase = 0.0;  // right leg's phase
+  PersonMode mode = PersonMode::kStanding;
+  int segment = 0;
+  std::array<LegState, 2> legs;  // [left, right]
+};
+
+struct PersonOptions {
+  double attachment_height_m = 0.30;  // tag height above the floor with the shank vertical
+  bool treadmill = false;             // the belt carries the feet back: pelvis stays near the start
+};
+
+class Person {
+ public:
+  /// `path` must outlive the person. `seed` drives step-to-step variability.
+  Person(const Subject& subject, const Path& path, const PersonOptions& options,
+         std::uint64_t seed);
+
+  /// Advances by dt_s towards the commanded mean speed `speed_cmd_mps` (0: stop and stand).
+  /// `lurch_m` is the current stumble offset of the pelvis in the walking frame, `cadence_gain`
+  /// a temporary cadence factor (a fast recovery step). Cheap and allocation-free.
+  void step(double dt_s, double speed_cmd_mps, const Vec2& lurch_m = Vec2::Zero(),
+            double cadence_gain = 1.0);
+
+  const PersonState& state() const { return state_; }
+  const Subject& subject() const { return subject_; }
+  /// The gait parameters at the current gait speed.
+  const GaitParameters& gait() const { return gait_; }
+  /// Standing at the end of the path.
+  bool finished() const;
+  /// Remaining distance to the end of the path.
+  double remaining_m() const { return path_.length_m() - s_; }
+
+  /// The point on a leg's calf axis at `height_m` above the floor (the calf-axis pose at a
+  /// given height, e.g. camera height, with the leg's orientation).
+  Pose3 calf_axis_at_height(LegSide leg, double height_m) const;
+
+ private:
+  struct Foot {
+    Vec3 p_hold = Vec3::Zero();  // current foothold (ankle position in stance)
+    Vec3 p_from = Vec3::Zero();  // swing start
+    Vec3 p_to = Vec3::Zero();    // swing target
+    double s_to = 0.0;           // arc length of the target
+    bool stance = true;
+  };
+  double leg_phase(int leg) const;
+  void plan_swing(int leg);
+  void land(int leg);
+  void update_state();
+
+  const Subject subject_;
+  const Path& path_;
+  PersonOptions options_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> n01_{0.0, 1.0};
+
+  GaitParameters gait_;
+  double gait_speed_ = 1.0;  // speed that sets cadence and step length
+  double s_ = 0.0;           // pelvis arc length (mean progress + fluctuation)
+  double speed_ = 0.0;       // mean walking speed
+  double speed_cmd_ = 0.0;
+  double s_final_ = 0.0;             // stopping point when stopping
+  double belt_m_ = 0.0;              // treadmill: distance the belt has carried the person
+  double phase_ = 0.0;               // stride phase
+  double stride_time_factor_ = 1.0;  // this stride's random time factor
+  Vec2 lurch_m_ = Vec2::Zero();
+  PersonMode mode_ = PersonMode::kStanding;
+  std::array<Foot, 2> feet_;
+  double t_ = 0.0;
+  PersonState state_;
+};
+
+}  // namespace canefollow::sim

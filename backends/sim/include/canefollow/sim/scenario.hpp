@@ -1,0 +1,124 @@
+#pragma once
+// Scenarios: what the person (or the bench) does in a simulated trial. A scenario is a YAML
+// file (docs/scenarios.md describes the format; the built-in ones live in scenarios/).
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "canefollow/geometry/geometry.hpp"
+#include "canefollow/sim/path.hpp"
+
+namespace canefollow::sim {
+
+/// Bad scenario input: a one-line message naming the file, the key, the value and what is
+/// allowed. The CLI turns it into exit status 2.
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class ScenarioKind {
+  kWalk,           // the person walks the path (paper-path, straight, ...)
+  kTreadmill,      // the person walks on a treadmill in front of a standing robot (Test 3)
+  kBenchVelocity,  // no person: the base follows a commanded velocity profile (Test 1)
+  kBenchTag,       // a single fixed tag carried past the robot (Test 2)
+};
+
+/// The walking speed over time: the subject's Table I speed, a constant, or piecewise
+/// constant steps (the person changes speed with a limited acceleration).
+struct SpeedProfile {
+  enum class Mode { kSubject, kConstant, kSteps };
+  struct Step {
+    double t_s = 0.0;        // from this time (scenario time) ...
+    double speed_mps = 0.0;  // ... this speed
+  };
+  Mode mode = Mode::kSubject;
+  std::string trial = "path1";  // kSubject: which Table I speed (Subject::speed_for_trial)
+  double constant_mps = 1.0;    // kConstant
+  std::vector<Step> steps;      // kSteps, sorted by time
+
+  /// The commanded speed at scenario time t (before the start delay: the caller's business).
+  double speed_at(double t_s, double subject_speed_mps) const;
+};
+
+enum class EventType { kHideTags, kCameraFail, kStop, kStumble, kPush };
+enum class LegSelect { kNone, kLeft, kRight, kBoth };
+
+struct Event {
+  EventType type = EventType::kStop;
+  double t_s = 0.0;
+  double duration_s = 0.0;
+  // kHideTags: explicit tag ids and / or a leg (resolved with the config's tag ids).
+  std::vector<int> tag_ids;
+  LegSelect leg = LegSelect::kNone;
+  // kCameraFail.
+  int camera = 0;
+  // kStumble: pelvis lurch in the walking frame (x forward, y left), m.
+  Vec2 lurch_m = Vec2::Zero();
+  // kPush: force on the handle in the body frame, N.
+  Vec3 force_n = Vec3::Zero();
+
+  bool active(double t) const { return t >= t_s && t < t_s + duration_s; }
+};
+
+/// Test 1: sinusoids v = A sin(2 pi f t) on one axis, one after the other with a pause.
+struct BenchVelocitySegment {
+  enum class Axis { kX, kY, kYaw };
+  Axis axis = Axis::kX;
+  double amplitude = 0.0;  // m/s for x and y, rad/s for yaw
+  double frequency_hz = 0.0;
+  int cycles = 5;
+};
+
+/// Test 2: a tag carried at a constant velocity, phases one after the other.
+struct BenchTagMotion {
+  double vx_mps = 0.0;  // world frame (the robot starts facing +x)
+  double vy_mps = 0.0;
+  double duration_s = 0.0;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source_file;
+  ScenarioKind kind = ScenarioKind::kWalk;
+
+  // The path (kWalk, kTreadmill): segments and the person's start pose in the world.
+  std::vector<PathSegment> segments;
+  Pose2 start;
+  SpeedProfile speed;
+  double start_delay_s = 2.0;  // standing still before the first step
+  // Duration of the trial; 0: until the person has stood at the end for `end_hold_s`.
+  double duration_s = 0.0;
+  double end_hold_s = 2.0;
+  std::vector<Event> events;
+
+  // Height of the tags' attachment above the floor (0: the mean camera height of the
+  // config, as the paper did: "tags at the same height as the camera").
+  double tag_height_m = 0.0;
+
+  // kBenchVelocity.
+  std::vector<BenchVelocitySegment> bench_velocity;
+  double bench_pause_s = 2.0;  // between segments
+  // kBenchTag.
+  int bench_tag_id = 0;
+  std::vector<BenchTagMotion> bench_tag;
+
+  /// The commanded base twist (vx, vy, wz) of a kBenchVelocity scenario at time t (zero
+  /// outside the segments and for other kinds).
+  Vec3 bench_command(double t_s) const;
+  /// Total time of the bench profile (velocity or tag), 0 for other kinds.
+  double bench_duration_s() const;
+};
+
+/// The names of the built-in scenarios (files `<name>.yaml` in the scenarios folder).
+const std::vector<std::string>& builtin_scenario_names();
+
+/// Loads a scenario: `name_or_path` is a built-in name (resolved to
+/// `<scenarios_dir>/<name>.yaml`) or a path to a YAML file. Throws ScenarioError.
+Scenario load_scenario(const std::string& name_or_path, const std::string& scenarios_dir);
+
+/// Parses the text of a scenario file; `source` names it in error messages.
+Scenario scenario_from_yaml_string(const std::string& yaml, const std::string& source);
+
+}  // namespace canefollow::sim

@@ -1,0 +1,350 @@
+#include "canefollow/sim/geometric_cameras.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "canefollow/perception/pose.hpp"
+
+namespace canefollow::sim {
+
+namespace {
+
+// Closest distance between segments p1-q1 and p2-q2 with the parameter on the first
+// restricted to [0, s_max] (Ericson, Real-Time Collision Detection, 2005, section 5.1.9).
+double segment_distance(const Vec3& p1, const Vec3& q1, double s_max, const Vec3& p2,
+                        const Vec3& q2) {
+  const Vec3 d1 = q1 - p1;
+  const Vec3 d2 = q2 - p2;
+  const Vec3 r = p1 - p2;
+  const double a = d1.squaredNorm();
+  const double e = d2.squaredNorm();
+  const double f = d2.dot(r);
+  double s = 0.0;
+  double t = 0.0;
+  const double c = d1.dot(r);
+  const double b = d1.dot(d2);
+  const double denom = a * e - b * b;
+  s = denom > 1e-15 ? std::clamp((b * f - c * e) / denom, 0.0, s_max) : 0.0;
+  t = (b * s + f) / e;
+  if (t < 0.0) {
+    t = 0.0;
+    s = std::clamp(-c / a, 0.0, s_max);
+  } else if (t > 1.0) {
+    t = 1.0;
+    s = std::clamp((b - c) / a, 0.0, s_max);
+  }
+  return ((p1 + s * d1) - (p2 + t * d2)).norm();
+}
+
+// Intersection of the diagonals of a quad (the tag centre the library reports comes from
+// the homography, which maps the tag centre to this point).
+Vec2 diagonal_intersection(const std::array<Vec2, 4>& c) {
+  const Vec2 d1 = c[2] - c[0];
+  const Vec2 d2 = c[3] - c[1];
+  const double den = d1.x() * d2.y() - d1.y() * d2.x();
+  if (std::abs(den) < 1e-12) return 0.25 * (c[0] + c[1] + c[2] + c[3]);
+  const Vec2 r = c[1] - c[0];
+  const double u = (r.x() * d2.y() - r.y() * d2.x()) / den;
+  return c[0] + u * d1;
+}
+
+}  // namespace
+
+void SceneHistory::push(const SceneSnapshot& s) {
+  ring_[head_] = s;
+  head_ = (head_ + 1) % ring_.size();
+  size_ = std::min(size_ + 1, ring_.size());
+}
+
+const SceneSnapshot& SceneHistory::at_or_before(double t_s) const {
+  const std::size_t n = ring_.size();
+  // Newest first.
+  for (std::size_t k = 1; k <= size_; ++k) {
+    const SceneSnapshot& s = ring_[(head_ + n - k) % n];
+    if (s.t_s <= t_s + 1e-9) return s;
+  }
+  return ring_[(head_ + n - size_) % n];
+}
+
+const SceneSnapshot& SceneHistory::before(const SceneSnapshot& s) const {
+  const std::size_t n = ring_.size();
+  const std::size_t idx = static_cast<std::size_t>(&s - ring_.data());
+  const std::size_t oldest = (head_ + n - size_) % n;
+  if (idx == oldest) return s;
+  return ring_[(idx + n - 1) % n];
+}
+
+GeometricCameras::GeometricCameras(const Config& config, const CameraSensingParameters& params,
+                                   const std::vector<Event>& events, std::uint64_t seed)
+    : config_(config),
+      params_(params),
+      events_(events),
+      rng_(static_cast<std::mt19937::result_type>(seed * 2654435761u + 17u)) {
+  if (config_.cameras.empty()) throw std::invalid_argument("config: cameras is empty");
+  const int n = static_cast<int>(config_.cameras.size());
+  for (const Event& e : events_) {
+    if (e.type == EventType::kCameraFail && (e.camera < 0 || e.camera >= n)) {
+      throw std::invalid_argument(
+          "scenario: events camera_fail camera = " + std::to_string(e.camera) +
+          " (the config has cameras 0 .. " + std::to_string(n - 1) + ")");
+    }
+  }
+  const double period = 1.0 / config_.rate_hz;
+  std::uniform_real_distribution<double> phase(0.0, period);
+  std::uniform_real_distribution<double> jitter(-params_.latency_jitter_s,
+                                                params_.latency_jitter_s);
+  for (const CameraConfig& c : config_.cameras) {
+    X_body_cam_.push_back(c.X_body_cam());
+    // Free-running cameras: each starts at its own phase of the frame period.
+    next_capture_s_.push_back(phase(rng_));
+    next_latency_s_.push_back(params_.latency_s + jitter(rng_));
+  }
+}
+
+bool GeometricCameras::camera_failed(int camera, double t) const {
+  for (const Event& e : events_) {
+    if (e.type == EventType::kCameraFail && e.camera == camera && e.active(t)) return true;
+  }
+  return false;
+}
+
+bool GeometricCameras::tag_hidden(int tag_id, int leg, double t) const {
+  for (const Event& e : events_) {
+    if (e.type != EventType::kHideTags || !e.active(t)) continue;
+    if (std::find(e.tag_ids.begin(), e.tag_ids.end(), tag_id) != e.tag_ids.end()) return true;
+    if (e.leg == LegSelect::kBoth && leg >= 0) return true;
+    if (e.leg == LegSelect::kLeft && leg == 0) return true;
+    if (e.leg == LegSelect::kRight && leg == 1) return true;
+  }
+  return false;
+}
+
+bool GeometricCameras::occluded(const Vec3& c, const Vec3& q, const SceneSnapshot& scene,
+                                int tag_index) const {
+  const double len = (q - c).norm();
+  // Stop the ray 2 mm short of the corner so the tag's own surface does not count.
+  const double s_max = std::max(0.0, 1.0 - 0.002 / len);
+  for (int i = 0; i < scene.n_calves; ++i) {
+    const SceneCalf& calf = scene.calves[static_cast<std::size_t>(i)];
+    if (segment_distance(c, q, s_max, calf.p_world_a, calf.p_world_b) < calf.radius_m) {
+      return true;
+    }
+  }
+  // The printed plates of the other tags (the attachments' faces).
+  const double half = 0.5 * params_.plate_per_tag_size * config_.tags.size_m;
+  for (int j = 0; j < scene.n_tags; ++j) {
+    if (j == tag_index) continue;
+    const Pose3& X = scene.tags[static_cast<std::size_t>(j)].X_world_tag;
+    const Vec3 n = X.linear().col(2);
+    const Vec3 d = q - c;
+    const double den = n.dot(d);
+    if (std::abs(den) < 1e-12) continue;
+    const double s = n.dot(X.translation() - c) / den;
+    if (s <= 0.0 || s >= s_max) continue;
+    const Vec3 p_tag = X.inverse() * (c + s * d);
+    if (std::abs(p_tag.x()) <= half && std::abs(p_tag.y()) <= half) return true;
+  }
+  return false;
+}
+
+GeometricCameras::Visibility GeometricCameras::visibility(int camera, const SceneSnapshot& scene,
+                                                          int tag_index) const {
+  return check(camera, scene, tag_index, nullptr);
+}
+
+GeometricCameras::Visibility GeometricCameras::check(int camera, const SceneSnapshot& scene,
+                                                     int tag_index,
+                                                     std::array<Vec2, 4>* px_out) const {
+  const CameraConfig& cam = config_.cameras[static_cast<std::size_t>(camera)];
+  const Pose3 X_world_cam = scene.X_world_body * X_body_cam_[static_cast<std::size_t>(camera)];
+  const Pose3 X_cam_world = X_world_cam.inverse();
+  const SceneTag& tag = scene.tags[static_cast<std::size_t>(tag_index)];
+  const Pose3 X_cam_tag = X_cam_world * tag.X_world_tag;
+  const auto obj = tag_object_corners(config_.tags.size_m);
+  std::vector<Vec3> p_cam(4);
+  for (std::size_t k = 0; k < 4; ++k) {
+    p_cam[k] = X_cam_tag * obj[k];
+    if (p_cam[k].z() < 0.02) return Visibility::kBehind;
+  }
+  // The visible face looks along -z_tag (z points into the tag).
+  const Vec3 normal_out = -X_cam_tag.linear().col(2);
+  const Vec3 to_cam = -X_cam_tag.translation().normalized();
+  if (normal_out.dot(to_cam) < std::cos(deg_to_rad(params_.max_view_angle_deg))) {
+    return Visibility::kOblique;
+  }
+  const std::vector<Vec2> px = project_to_pixels(p_cam, cam);
+  const double m = params_.image_margin_px;
+  double min_edge = 1e9;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const Vec2& p = px[k];
+    if (!(p.x() >= m && p.y() >= m && p.x() <= cam.width - 1 - m && p.y() <= cam.height - 1 - m)) {
+      return Visibility::kOutside;
+    }
+    min_edge = std::min(min_edge, (px[(k + 1) % 4] - p).norm());
+  }
+  if (min_edge < params_.min_edge_px) return Visibility::kTooSmall;
+  const Vec3 c = X_world_cam.translation();
+  for (std::size_t k = 0; k < 4; ++k) {
+    if (occluded(c, tag.X_world_tag * obj[k], scene, tag_index)) return Visibility::kOccluded;
+  }
+  if (px_out != nullptr) {
+    for (std::size_t k = 0; k < 4; ++k) (*px_out)[k] = px[k];
+  }
+  return Visibility::kVisible;
+}
+
+void GeometricCameras::detect(int camera, const SceneSnapshot& scene, const SceneSnapshot& earlier,
+                              std::mt19937& rng, std::vector<TagDetection>& out) const {
+  const CameraConfig& cam = config_.cameras[static_cast<std::size_t>(camera)];
+  const Pose3& X_body_cam = X_body_cam_[static_cast<std::size_t>(camera)];
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (int j = 0; j < scene.n_tags; ++j) {
+    std::array<Vec2, 4> px;
+    if (check(camera, scene, j, &px) != Visibility::kVisible) continue;
+    const SceneTag& tag = scene.tags[static_cast<std::size_t>(j)];
+    const Pose3 X_cam_tag = (scene.X_world_body * X_body_cam).inverse() * tag.X_world_tag;
+    double edge = 0.0;
+    for (std::size_t k = 0; k < 4; ++k) edge += 0.25 * (px[(k + 1) % 4] - px[k]).norm();
+    const double cell_px = edge / 8.0;
+    // Motion blur: image speed of the tag centre (pinhole) times the exposure.
+    double blur_px = 0.0;
+    const int j_earlier =
+        j < earlier.n_tags && earlier.tags[static_cast<std::size_t>(j)].id == tag.id ? j : -1;
+    const double dt = scene.t_s - earlier.t_s;
+    if (j_earlier >= 0 && dt > 1e-6) {
+      const Vec3 a = X_cam_tag.translation();
+      const Vec3 b = (earlier.X_world_body * X_body_cam).inverse() *
+                     earlier.tags[static_cast<std::size_t>(j)].X_world_tag.translation();
+      const Vec2 pa(cam.fx * a.x() / a.z(), cam.fy * a.y() / a.z());
+      const Vec2 pb(cam.fx * b.x() / b.z(), cam.fy * b.y() / b.z());
+      blur_px = (pa - pb).norm() / dt * params_.exposure_s;
+    }
+    const double blur_cells = blur_px / cell_px;
+    const double p_fail =
+        std::clamp((blur_cells - params_.blur_fail_start_cells) /
+                       (params_.blur_fail_full_cells - params_.blur_fail_start_cells),
+                   0.0, 1.0);
+    if (p_fail > 0.0 && u01(rng) < p_fail) continue;
+    const double sigma = std::hypot(params_.pixel_noise_px, params_.blur_noise_per_px * blur_px);
+    TagDetection d;
+    d.camera = camera;
+    d.tag_id = tag.id;
+    for (std::size_t k = 0; k < 4; ++k) {
+      d.corners_px[k] = px[k] + sigma * Vec2(n01(rng), n01(rng));
+    }
+    d.center_px = diagonal_intersection(d.corners_px);
+    d.hamming = u01(rng) < params_.hamming1_rate ? 1 : 0;
+    // Decision margin: grows with the tag's size in pixels and falls with blur (AprilTag 3
+    // reports about 30-80 for small or blurred tags and 100-200 for large sharp ones; an
+    // estimate to be replaced by the image mode's measurement).
+    d.decision_margin = std::max(
+        1.0, 190.0 * (1.0 - std::exp(-edge / 35.0)) * std::max(0.2, 1.0 - 0.4 * blur_cells) +
+                 5.0 * n01(rng) - 20.0 * d.hamming);
+    out.push_back(d);
+  }
+}
+
+void GeometricCameras::add_false_detection(int camera, std::vector<TagDetection>& out) {
+  const CameraConfig& cam = config_.cameras[static_cast<std::size_t>(camera)];
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  TagDetection d;
+  d.camera = camera;
+  if (u01(rng_) < 0.5) {
+    // A false positive in background clutter: a random code of the family, a small quad,
+    // often with corrected bits and a low decision margin.
+    std::uniform_int_distribution<int> id(0, params_.family_size - 1);
+    d.tag_id = id(rng_);
+    const double side = 12.0 + 28.0 * u01(rng_);
+    const Vec2 c(side + (cam.width - 2.0 * side) * u01(rng_),
+                 side + (cam.height - 2.0 * side) * u01(rng_));
+    const double rot = 2.0 * kPi * u01(rng_);
+    for (std::size_t k = 0; k < 4; ++k) {
+      // Library order: (-1, 1), (1, 1), (1, -1), (-1, -1), slightly skewed.
+      const double sx = (k == 0 || k == 3) ? -1.0 : 1.0;
+      const double sy = (k == 0 || k == 1) ? 1.0 : -1.0;
+      const Vec2 local(0.5 * side * sx * (1.0 + 0.15 * (u01(rng_) - 0.5)),
+                       0.5 * side * sy * (1.0 + 0.15 * (u01(rng_) - 0.5)));
+      d.corners_px[k] = c + Vec2(std::cos(rot) * local.x() - std::sin(rot) * local.y(),
+                                 std::sin(rot) * local.x() + std::cos(rot) * local.y());
+    }
+    d.hamming = static_cast<int>(3.0 * u01(rng_));  // 0 .. 2
+    d.decision_margin = 5.0 + 35.0 * u01(rng_);
+  } else {
+    // A misplaced detection of one of the legs' own ids: a reflection or another copy of
+    // the tag 1.5-4 m away, projected properly so its pose is plausible but far.
+    const auto& ids = u01(rng_) < 0.5 ? config_.tags.left_ids : config_.tags.right_ids;
+    if (ids.empty()) return;
+    std::uniform_int_distribution<std::size_t> pick(0, ids.size() - 1);
+    d.tag_id = ids[pick(rng_)];
+    const double range = 1.5 + 2.5 * u01(rng_);
+    const double hx = (u01(rng_) - 0.5) * 0.8;  // within the field of view
+    const double hy = (u01(rng_) - 0.5) * 0.5;
+    Pose3 X_cam_tag = Pose3::Identity();
+    X_cam_tag.translation() = range * Vec3(hx, hy, 1.0).normalized();
+    X_cam_tag.linear() = rotation_from_rpy(0.4 * (u01(rng_) - 0.5), 0.8 * (u01(rng_) - 0.5),
+                                           0.3 * (u01(rng_) - 0.5));
+    const auto obj = tag_object_corners(config_.tags.size_m);
+    std::vector<Vec3> p_cam(4);
+    for (std::size_t k = 0; k < 4; ++k) p_cam[k] = X_cam_tag * obj[k];
+    const std::vector<Vec2> px = project_to_pixels(p_cam, cam);
+    for (std::size_t k = 0; k < 4; ++k) d.corners_px[k] = px[k];
+    d.hamming = 0;
+    d.decision_margin = 20.0 + 40.0 * u01(rng_);
+  }
+  d.center_px = diagonal_intersection(d.corners_px);
+  out.push_back(d);
+}
+
+void GeometricCameras::read(double t_s, const SceneHistory& history,
+                            std::vector<CameraFrame>& frames) {
+  frames.clear();
+  if (history.empty()) return;
+  const double period = 1.0 / config_.rate_hz;
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::uniform_real_distribution<double> jitter(-params_.latency_jitter_s,
+                                                params_.latency_jitter_s);
+  const std::size_t n = X_body_cam_.size();
+  // Deliver in capture order across cameras.
+  while (true) {
+    std::size_t best = n;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (next_capture_s_[i] + next_latency_s_[i] <= t_s &&
+          (best == n || next_capture_s_[i] < next_capture_s_[best])) {
+        best = i;
+      }
+    }
+    if (best == n) break;
+    const int cam = static_cast<int>(best);
+    const double t_capture = next_capture_s_[best];
+    next_capture_s_[best] += period;
+    next_latency_s_[best] = params_.latency_s + jitter(rng_);
+    const bool dropped = u01(rng_) < params_.drop_rate;
+    const bool fake = u01(rng_) < params_.false_rate;
+    if (dropped || camera_failed(cam, t_capture)) continue;
+    const SceneSnapshot& scene = history.at_or_before(t_capture);
+    CameraFrame frame;
+    frame.camera = cam;
+    frame.t_capture_s = scene.t_s;
+    frame.has_image = false;
+    detect(cam, scene, history.before(scene), rng_, frame.detections);
+    auto& dets = frame.detections;
+    dets.erase(std::remove_if(dets.begin(), dets.end(),
+                              [&](const TagDetection& d) {
+                                int leg = -1;
+                                for (int k = 0; k < scene.n_tags; ++k) {
+                                  if (scene.tags[static_cast<std::size_t>(k)].id == d.tag_id) {
+                                    leg = scene.tags[static_cast<std::size_t>(k)].leg;
+                                  }
+                                }
+                                return tag_hidden(d.tag_id, leg, scene.t_s);
+                              }),
+               dets.end());
+    if (fake) add_false_detection(cam, dets);
+    frames.push_back(std::move(frame));
+  }
+}
+
+}  // namespace canefollow::sim

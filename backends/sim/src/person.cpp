@@ -1,0 +1,258 @@
+#include "canefollow/sim/person.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace canefollow::sim {
+
+namespace {
+
+constexpr int kLeft = 0;
+constexpr int kRight = 1;
+// Below this commanded speed the person stands (m/s).
+constexpr double kStandSpeedMps = 0.05;
+// Peak ankle lift in swing above its standing height: foot clearance is only 1-2 cm at the
+// toe, but the ankle itself rises by about 0.1 m after toe-off (Winter 1992, "Foot
+// trajectory in human gait"); 0.08 m at the middle of a minimum-jerk arc is an estimate.
+constexpr double kAnkleLiftM = 0.08;
+// Phase of the fore-aft speed maximum after heel strike (fraction of the stride): the
+// centre of mass is fastest in double support (Cavagna et al. 1977).
+constexpr double kFastestPhase = 0.05;
+
+double frac(double x) {
+  return x - std::floor(x);
+}
+
+double min_jerk(double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  return u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+}
+
+double clamped_normal(std::mt19937& rng, std::normal_distribution<double>& n01) {
+  return std::clamp(n01(rng), -3.0, 3.0);
+}
+
+}  // namespace
+
+Person::Person(const Subject& subject, const Path& path, const PersonOptions& options,
+               std::uint64_t seed)
+    : subject_(subject),
+      path_(path),
+      options_(options),
+      rng_(static_cast<std::mt19937::result_type>(seed ^ (seed >> 32))) {
+  gait_speed_ = 1.0;
+  gait_ = gait_parameters(subject_, gait_speed_);
+  const double z_ground = path_.at(0.0).z_m;
+  for (int leg = 0; leg < 2; ++leg) {
+    const double left_m = (leg == kLeft ? 0.5 : -0.5) * subject_.step_width_m;
+    const Vec2 p = path_.offset_point(0.0, left_m);
+    Foot& f = feet_[static_cast<std::size_t>(leg)];
+    f.p_hold = Vec3(p.x(), p.y(), z_ground + subject_.ankle_height_m);
+    f.p_from = f.p_to = f.p_hold;
+    f.s_to = 0.0;
+    f.stance = true;
+  }
+  update_state();
+}
+
+double Person::leg_phase(int leg) const {
+  return frac(leg == kRight ? phase_ : phase_ - 0.5);
+}
+
+void Person::plan_swing(int leg) {
+  Foot& f = feet_[static_cast<std::size_t>(leg)];
+  f.stance = false;
+  f.p_from = f.p_hold;
+  const double beta = gait_.stance_fraction;
+  const double t_swing = (1.0 - beta) * gait_.stride_time_s * stride_time_factor_;
+  double s_to = 0.0;
+  if (mode_ == PersonMode::kStopping) {
+    // Gait termination: the remaining steps land at the stopping point, feet side by side.
+    s_to = s_final_;
+  } else {
+    const double v_pred = 0.5 * (speed_ + std::max(speed_cmd_, speed_));
+    const double s_hs = s_ + v_pred * t_swing;
+    // The leading foot lands about half a step length ahead of the centre of mass.
+    const double step_m = std::sqrt(60.0 * v_pred * subject_.walk_ratio_m_per_spm);
+    s_to = s_hs + 0.5 * step_m * (1.0 + subject_.step_length_cv * clamped_normal(rng_, n01_));
+    s_to = std::min(s_to, path_.length_m());
+  }
+  const double side = leg == kLeft ? 1.0 : -1.0;
+  const double left_m = side * 0.5 * subject_.step_width_m +
+                        subject_.step_width_sd_m / std::sqrt(2.0) * clamped_normal(rng_, n01_);
+  const PathPoint pp = path_.at(s_to);
+  Vec2 p = pp.p_world_m + left_m * Vec2(-std::sin(pp.heading_rad), std::cos(pp.heading_rad));
+  // A stumble's recovery step goes where the body lurched.
+  const double h = state_.X_world_pelvis.theta;
+  p += Vec2(std::cos(h) * lurch_m_.x() - std::sin(h) * lurch_m_.y(),
+            std::sin(h) * lurch_m_.x() + std::cos(h) * lurch_m_.y());
+  f.p_to = Vec3(p.x(), p.y(), pp.z_m + subject_.ankle_height_m);
+  f.s_to = s_to;
+}
+
+void Person::land(int leg) {
+  Foot& f = feet_[static_cast<std::size_t>(leg)];
+  f.p_hold = f.p_to;
+  f.stance = true;
+}
+
+bool Person::finished() const {
+  return mode_ == PersonMode::kStanding && remaining_m() < 0.05;
+}
+
+void Person::step(double dt_s, double speed_cmd_mps, const Vec2& lurch_m, double cadence_gain) {
+  t_ += dt_s;
+  lurch_m_ = lurch_m;
+  speed_cmd_ = std::max(0.0, speed_cmd_mps);
+  const double t_step_s = 0.5 * gait_.stride_time_s;
+
+  if (mode_ == PersonMode::kStanding) {
+    if (speed_cmd_ > kStandSpeedMps && remaining_m() > 0.5) {
+      // Gait initiation: the right leg swings first, the left is in early stance.
+      mode_ = PersonMode::kWalking;
+      gait_speed_ = speed_cmd_;
+      gait_ = gait_parameters(subject_, gait_speed_);
+      phase_ = std::floor(phase_) + 1.0 + gait_.stance_fraction;
+      plan_swing(kRight);
+    } else {
+      update_state();
+      return;
+    }
+  }
+
+  if (mode_ == PersonMode::kStopping && speed_cmd_ > kStandSpeedMps &&
+      path_.length_m() - s_final_ > 0.5) {
+    mode_ = PersonMode::kWalking;  // resumes before coming to rest
+  }
+  if (mode_ == PersonMode::kWalking) {
+    const double stop_distance = 0.5 * speed_ * t_step_s;
+    if (speed_cmd_ <= kStandSpeedMps) {
+      // Decelerate to rest over about one step.
+      mode_ = PersonMode::kStopping;
+      s_final_ = std::min(s_ + std::max(stop_distance, 0.02), path_.length_m());
+    } else if (remaining_m() <= stop_distance + 1e-3) {
+      mode_ = PersonMode::kStopping;
+      s_final_ = path_.length_m();
+    } else {
+      // Speed changes within about one step (gait initiation reaches steady speed in 1-2
+      // steps: Jian et al., Gait & Posture 1993).
+      const double a = std::max(speed_cmd_, speed_) / t_step_s;
+      speed_ += std::clamp(speed_cmd_ - speed_, -a * dt_s, a * dt_s);
+      const double target_gait_speed = std::max(speed_, speed_cmd_);
+      if (std::abs(target_gait_speed - gait_speed_) > 1e-6) {
+        gait_speed_ = target_gait_speed;
+        gait_ = gait_parameters(subject_, gait_speed_);
+      }
+    }
+  }
+  if (mode_ == PersonMode::kStopping) {
+    const double left = s_final_ - s_;
+    if (left <= 1e-4) {
+      speed_ = 0.0;
+    } else {
+      const double a = speed_ * speed_ / (2.0 * left);
+      speed_ = std::max(0.0, speed_ - a * dt_s);
+      if (speed_ < 1e-3) speed_ = std::min(left / dt_s, 0.05);  // creep the last millimetres
+    }
+  }
+
+  // Pelvis progress with the step-frequency speed fluctuation.
+  const double amp = std::sqrt(std::clamp(speed_ / gait_speed_, 0.0, 1.0));
+  const double fluct =
+      gait_.speed_fluctuation * amp * std::cos(4.0 * kPi * (phase_ - kFastestPhase));
+  s_ += speed_ * (1.0 + fluct) * dt_s;
+  if (mode_ == PersonMode::kStopping) s_ = std::min(s_, s_final_);
+  if (options_.treadmill) belt_m_ += speed_ * dt_s;
+
+  // Stride phase; toe-offs plan the swing, heel strikes plant the foot.
+  const double old_phase = phase_;
+  phase_ += cadence_gain * dt_s / (gait_.stride_time_s * stride_time_factor_);
+  const double beta = gait_.stance_fraction;
+  for (int leg = 0; leg < 2; ++leg) {
+    const double offset = leg == kRight ? 0.0 : 0.5;
+    Foot& f = feet_[static_cast<std::size_t>(leg)];
+    if (std::floor(phase_ - offset) != std::floor(old_phase - offset) && !f.stance) {
+      land(leg);
+      if (leg == kRight) {
+        stride_time_factor_ = 1.0 + subject_.stride_time_cv * clamped_normal(rng_, n01_);
+      }
+    }
+    if (std::floor(phase_ - offset - beta) != std::floor(old_phase - offset - beta) && f.stance) {
+      plan_swing(leg);
+    }
+  }
+
+  if (mode_ == PersonMode::kStopping && speed_ == 0.0 && feet_[0].stance && feet_[1].stance &&
+      std::abs(feet_[0].s_to - s_final_) < 0.02 && std::abs(feet_[1].s_to - s_final_) < 0.02) {
+    mode_ = PersonMode::kStanding;
+  }
+  update_state();
+}
+
+void Person::update_state() {
+  const Pose2 prev = state_.X_world_pelvis;
+  const double prev_t = state_.t_s;
+  PersonState& st = state_;
+  st.t_s = t_;
+  st.mode = mode_;
+  st.s_m = s_;
+  st.speed_mps = speed_;
+  st.stride_phase = frac(phase_);
+  const PathPoint pp = path_.at(s_);
+  st.segment = pp.segment;
+  st.pelvis_ground_z_m = pp.z_m;
+  const double walking =
+      mode_ == PersonMode::kStanding ? 0.0 : std::sqrt(std::clamp(speed_ / gait_speed_, 0.0, 1.0));
+  const double h = pp.heading_rad;
+  const Vec2 fwd(std::cos(h), std::sin(h));
+  const Vec2 left(-fwd.y(), fwd.x());
+  const Vec2 belt = options_.treadmill ? Vec2(belt_m_ * fwd) : Vec2::Zero();
+  // Lateral sway towards the stance leg: right (-y) in the right stance (phase 0 .. 0.5).
+  const double sway = -gait_.sway_amplitude_m * walking * std::sin(2.0 * kPi * phase_);
+  const Vec2 p = pp.p_world_m + sway * left + lurch_m_.x() * fwd + lurch_m_.y() * left - belt;
+  st.X_world_pelvis = {p.x(), p.y(), h};
+  if (t_ > prev_t) {
+    st.v_world_pelvis = Vec2(p.x() - prev.x, p.y() - prev.y) / (t_ - prev_t);
+  }
+  const Vec3 belt3(belt.x(), belt.y(), 0.0);
+  const double beta = gait_.stance_fraction;
+  for (int leg = 0; leg < 2; ++leg) {
+    const Foot& f = feet_[static_cast<std::size_t>(leg)];
+    LegState& ls = st.legs[static_cast<std::size_t>(leg)];
+    const double lp = leg_phase(leg);
+    Vec3 ankle = f.p_hold;
+    if (!f.stance) {
+      const double u = std::clamp((lp - beta) / (1.0 - beta), 0.0, 1.0);
+      ankle = f.p_from + min_jerk(u) * (f.p_to - f.p_from);
+      ankle.z() += kAnkleLiftM * walking * std::sin(kPi * u);
+    }
+    ankle -= belt3;
+    const double alpha = walking * shank_angle_rad(lp, gait_);
+    const double yaw_sign = leg == kRight ? 1.0 : -1.0;  // internal rotation in early stance
+    const double yaw = h + yaw_sign * walking * gait_.calf_yaw_swing_rad * std::sin(2.0 * kPi * lp);
+    // R_world_leg = Rz(yaw) Ry(-alpha): z along the calf (tilted back when the ankle is
+    // ahead), x forward.
+    const Mat3 R = rotation_z(yaw) * Eigen::AngleAxisd(-alpha, Vec3::UnitY()).toRotationMatrix();
+    const Vec3 z_axis = R.col(2);
+    ls.p_world_ankle = ankle;
+    ls.p_world_knee = ankle + subject_.shank_length_m * z_axis;
+    ls.X_world_leg = Pose3::Identity();
+    ls.X_world_leg.linear() = R;
+    ls.X_world_leg.translation() =
+        ankle + (options_.attachment_height_m - subject_.ankle_height_m) * z_axis;
+    ls.shank_angle_rad = alpha;
+    ls.stance = f.stance;
+  }
+}
+
+Pose3 Person::calf_axis_at_height(LegSide leg, double height_m) const {
+  const LegState& ls = state_.legs[static_cast<std::size_t>(leg)];
+  const Vec3 z_axis = ls.X_world_leg.linear().col(2);
+  const double ground_z = ls.p_world_ankle.z() - subject_.ankle_height_m;
+  const double along = (ground_z + height_m - ls.p_world_ankle.z()) / z_axis.z();
+  Pose3 X = ls.X_world_leg;
+  X.translation() = ls.p_world_ankle + along * z_axis;
+  return X;
+}
+
+}  // namespace canefollow::sim

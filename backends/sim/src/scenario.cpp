@@ -1,0 +1,490 @@
+#include "canefollow/sim/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <sstream>
+
+namespace canefollow::sim {
+
+namespace {
+
+std::string fmt_double(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+// A map node with its dotted key path, for error messages that name key, value and range.
+class MapReader {
+ public:
+  MapReader(const YAML::Node& node, std::string path, const std::string& source)
+      : node_(node), path_(std::move(path)), source_(source) {
+    if (!node_.IsMap()) fail(path_.empty() ? "(top level)" : path_, "must be a map");
+  }
+
+  // Every key of the map must be one of `allowed`.
+  void only(std::initializer_list<const char*> allowed) const {
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>();
+      const bool known =
+          std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; });
+      if (!known) {
+        std::string list;
+        for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+        fail(key_path(key), "unknown key (allowed here: " + list + ")");
+      }
+    }
+  }
+
+  bool has(const char* key) const { return static_cast<bool>(node_[key]); }
+  YAML::Node node(const char* key) const { return node_[key]; }
+  std::string key_path(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
+
+  double number(const char* key, double lo, double hi, double fallback, bool required = false,
+                bool lo_open = false) const {
+    if (!has(key)) {
+      if (required) fail(key_path(key), "missing (a number in " + range(lo, hi, lo_open) + ")");
+      return fallback;
+    }
+    const YAML::Node n = node_[key];
+    double v = 0.0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key_path(key),
+           "= '" + scalar_text(n) + "' is not a number (allowed " + range(lo, hi, lo_open) + ")");
+    }
+    if (!std::isfinite(v) || v < lo || v > hi || (lo_open && v == lo)) {
+      fail(key_path(key),
+           "= " + fmt_double(v) + " is out of range (allowed " + range(lo, hi, lo_open) + ")");
+    }
+    return v;
+  }
+
+  int integer(const char* key, int lo, int hi, int fallback, bool required = false) const {
+    if (!has(key)) {
+      if (required) fail(key_path(key), "missing");
+      return fallback;
+    }
+    const YAML::Node n = node_[key];
+    int v = 0;
+    try {
+      v = n.as<int>();
+    } catch (const YAML::Exception&) {
+      fail(key_path(key), "= '" + scalar_text(n) + "' is not an integer (allowed " +
+                              std::to_string(lo) + " .. " + std::to_string(hi) + ")");
+    }
+    if (v < lo || v > hi) {
+      fail(key_path(key), "= " + std::to_string(v) + " is out of range (allowed " +
+                              std::to_string(lo) + " .. " + std::to_string(hi) + ")");
+    }
+    return v;
+  }
+
+  std::string text(const char* key, const std::string& fallback, bool required = false) const {
+    if (!has(key)) {
+      if (required) fail(key_path(key), "missing");
+      return fallback;
+    }
+    const YAML::Node n = node_[key];
+    if (!n.IsScalar()) fail(key_path(key), "must be a string");
+    return n.as<std::string>();
+  }
+
+  std::string choice(const char* key, std::initializer_list<const char*> allowed,
+                     const std::string& fallback, bool required = false) const {
+    const std::string v = text(key, fallback, required);
+    for (const char* a : allowed) {
+      if (v == a) return v;
+    }
+    std::string list;
+    for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+    fail(key_path(key), "= '" + v + "' (allowed: " + list + ")");
+  }
+
+  template <int N>
+  Eigen::Matrix<double, N, 1> vector(const char* key, double lo, double hi) const {
+    Eigen::Matrix<double, N, 1> out = Eigen::Matrix<double, N, 1>::Zero();
+    if (!has(key)) return out;
+    const YAML::Node n = node_[key];
+    if (!n.IsSequence() || n.size() != static_cast<std::size_t>(N)) {
+      fail(key_path(key), "must be a list of " + std::to_string(N) + " numbers");
+    }
+    for (int i = 0; i < N; ++i) {
+      double v = 0.0;
+      try {
+        v = n[static_cast<std::size_t>(i)].as<double>();
+      } catch (const YAML::Exception&) {
+        fail(key_path(key) + "[" + std::to_string(i) + "]", "is not a number");
+      }
+      if (!std::isfinite(v) || v < lo || v > hi) {
+        fail(key_path(key) + "[" + std::to_string(i) + "]",
+             "= " + fmt_double(v) + " is out of range (allowed " + range(lo, hi, false) + ")");
+      }
+      out(i) = v;
+    }
+    return out;
+  }
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw ScenarioError("scenario " + source_ + ": " + key + " " + what);
+  }
+  const std::string& source() const { return source_; }
+
+ private:
+  static std::string range(double lo, double hi, bool lo_open) {
+    return std::string(lo_open ? "(" : "[") + fmt_double(lo) + ", " + fmt_double(hi) + "]";
+  }
+  static std::string scalar_text(const YAML::Node& n) {
+    return n.IsScalar() ? n.Scalar() : std::string("(not a scalar)");
+  }
+
+  YAML::Node node_;
+  std::string path_;
+  const std::string& source_;
+};
+
+YAML::Node sequence(const MapReader& r, const char* key) {
+  const YAML::Node n = r.node(key);
+  if (!n.IsSequence()) r.fail(r.key_path(key), "must be a list");
+  return n;
+}
+
+// Ranges of the scenario keys (docs/scenarios.md repeats them).
+constexpr double kMaxTimeS = 24.0 * 3600.0;
+constexpr double kMaxSpeedMps = 2.5;   // beyond a fast walk: not this robot's use
+constexpr double kMaxGradePct = 15.0;  // steeper than any accessible path (ADA: 8.33 %)
+constexpr double kMaxLengthM = 100000.0;
+
+void parse_path(const MapReader& top, Scenario& sc) {
+  const YAML::Node list = sequence(top, "path");
+  if (list.size() == 0) top.fail("path", "must have at least one segment");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const MapReader r(list[i], "path[" + std::to_string(i) + "]", top.source());
+    r.only({"name", "type", "length_m", "radius_m", "angle_deg", "grade_pct"});
+    PathSegment seg;
+    seg.name = r.text("name", "segment" + std::to_string(i));
+    const std::string type = r.choice("type", {"line", "arc"}, "line", true);
+    seg.grade = r.number("grade_pct", -kMaxGradePct, kMaxGradePct, 0.0) / 100.0;
+    if (type == "line") {
+      if (r.has("radius_m") || r.has("angle_deg")) {
+        r.fail(r.key_path("type"), "= 'line' takes length_m, not radius_m / angle_deg");
+      }
+      seg.type = PathSegment::Type::kLine;
+      seg.length_m = r.number("length_m", 0.0, kMaxLengthM, 0.0, true, true);
+    } else {
+      if (r.has("length_m")) {
+        r.fail(r.key_path("length_m"), "is not allowed on an arc (length = radius x angle)");
+      }
+      seg.type = PathSegment::Type::kArc;
+      seg.radius_m = r.number("radius_m", 0.5, kMaxLengthM, 0.0, true);
+      const double angle_deg = r.number("angle_deg", -180.0, 180.0, 0.0, true);
+      if (angle_deg == 0.0) r.fail(r.key_path("angle_deg"), "= 0 (an arc must turn)");
+      seg.angle_rad = deg_to_rad(angle_deg);
+    }
+    sc.segments.push_back(seg);
+  }
+}
+
+void parse_speed(const MapReader& top, Scenario& sc) {
+  const MapReader r(top.node("speed"), "speed", top.source());
+  const std::string mode =
+      r.choice("mode", {"subject", "constant", "steps", "sweep"}, "subject", true);
+  SpeedProfile& sp = sc.speed;
+  if (mode == "subject") {
+    r.only({"mode", "trial"});
+    sp.mode = SpeedProfile::Mode::kSubject;
+    sp.trial = r.choice(
+        "trial",
+        {"path1", "path2", "exp2-1", "exp2-2", "exp2-3", "exp2-4", "exp2-5", "exp2-6", "exp2-7"},
+        "path1");
+  } else if (mode == "constant") {
+    r.only({"mode", "value_mps"});
+    sp.mode = SpeedProfile::Mode::kConstant;
+    sp.constant_mps = r.number("value_mps", 0.0, kMaxSpeedMps, 0.0, true, true);
+  } else if (mode == "steps") {
+    r.only({"mode", "steps"});
+    sp.mode = SpeedProfile::Mode::kSteps;
+    const YAML::Node list = sequence(r, "steps");
+    double last_t = -1.0;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const MapReader s(list[i], "speed.steps[" + std::to_string(i) + "]", top.source());
+      s.only({"t_s", "speed_mps"});
+      SpeedProfile::Step st;
+      st.t_s = s.number("t_s", 0.0, kMaxTimeS, 0.0, true);
+      st.speed_mps = s.number("speed_mps", 0.0, kMaxSpeedMps, 0.0, true);
+      if (st.t_s <= last_t)
+        s.fail(s.key_path("t_s"), "= " + fmt_double(st.t_s) + " must be after the previous step");
+      last_t = st.t_s;
+      sp.steps.push_back(st);
+    }
+    if (sp.steps.empty()) r.fail("speed.steps", "must have at least one step");
+  } else {  // sweep: piecewise constant from `from_mps` to `to_mps`.
+    r.only({"mode", "from_mps", "to_mps", "step_mps", "step_duration_s"});
+    sp.mode = SpeedProfile::Mode::kSteps;
+    const double from = r.number("from_mps", 0.0, kMaxSpeedMps, 0.0, true, true);
+    const double to = r.number("to_mps", 0.0, kMaxSpeedMps, 0.0, true, true);
+    const double step = r.number("step_mps", 0.0, kMaxSpeedMps, 0.0, true, true);
+    const double dur = r.number("step_duration_s", 1.0, kMaxTimeS, 0.0, true);
+    const int n = static_cast<int>(std::floor(std::abs(to - from) / step + 1e-9)) + 1;
+    const double sign = to >= from ? 1.0 : -1.0;
+    for (int i = 0; i < n; ++i) {
+      sp.steps.push_back(
+          {static_cast<double>(i) * dur, from + sign * static_cast<double>(i) * step});
+    }
+    if (sc.duration_s <= 0.0) sc.duration_s = sc.start_delay_s + static_cast<double>(n) * dur;
+  }
+}
+
+void parse_events(const MapReader& top, Scenario& sc) {
+  const YAML::Node list = sequence(top, "events");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const MapReader r(list[i], "events[" + std::to_string(i) + "]", top.source());
+    Event e;
+    const std::string type =
+        r.choice("type", {"hide_tags", "camera_fail", "stop", "stumble", "push"}, "", true);
+    e.t_s = r.number("t_s", 0.0, kMaxTimeS, 0.0, true);
+    if (type == "hide_tags") {
+      r.only({"type", "t_s", "duration_s", "leg", "ids"});
+      e.type = EventType::kHideTags;
+      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      const std::string leg = r.choice("leg", {"none", "left", "right", "both"}, "none");
+      e.leg = leg == "left"    ? LegSelect::kLeft
+              : leg == "right" ? LegSelect::kRight
+              : leg == "both"  ? LegSelect::kBoth
+                               : LegSelect::kNone;
+      if (r.has("ids")) {
+        const YAML::Node ids = sequence(r, "ids");
+        for (std::size_t k = 0; k < ids.size(); ++k) {
+          int id = -1;
+          try {
+            id = ids[k].as<int>();
+          } catch (const YAML::Exception&) {
+            r.fail(r.key_path("ids") + "[" + std::to_string(k) + "]", "is not an integer");
+          }
+          if (id < 0) {
+            r.fail(r.key_path("ids") + "[" + std::to_string(k) + "]",
+                   "= " + std::to_string(id) + " is out of range (allowed >= 0)");
+          }
+          e.tag_ids.push_back(id);
+        }
+      }
+      if (e.leg == LegSelect::kNone && e.tag_ids.empty()) {
+        r.fail(r.key_path("leg"), "missing: hide_tags needs `leg` or `ids`");
+      }
+    } else if (type == "camera_fail") {
+      r.only({"type", "t_s", "duration_s", "camera"});
+      e.type = EventType::kCameraFail;
+      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.camera = r.integer("camera", 0, 15, 0, true);
+    } else if (type == "stop") {
+      r.only({"type", "t_s", "duration_s"});
+      e.type = EventType::kStop;
+      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+    } else if (type == "stumble") {
+      r.only({"type", "t_s", "lurch_m"});
+      e.type = EventType::kStumble;
+      e.duration_s = 1.2;  // lurch 0.25 s, recovery about 1 s
+      if (!r.has("lurch_m")) r.fail(r.key_path("lurch_m"), "missing ([forward, left] in m)");
+      e.lurch_m = r.vector<2>("lurch_m", -0.5, 0.5);
+    } else {
+      r.only({"type", "t_s", "duration_s", "force_n"});
+      e.type = EventType::kPush;
+      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      if (!r.has("force_n")) r.fail(r.key_path("force_n"), "missing ([x, y, z] in N)");
+      e.force_n = r.vector<3>("force_n", -1000.0, 1000.0);
+    }
+    sc.events.push_back(e);
+  }
+}
+
+void parse_bench_velocity(const MapReader& top, Scenario& sc) {
+  const MapReader r(top.node("bench_velocity"), "bench_velocity", top.source());
+  r.only({"pause_s", "segments"});
+  sc.bench_pause_s = r.number("pause_s", 0.0, 60.0, 2.0);
+  const YAML::Node list = sequence(r, "segments");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const MapReader s(list[i], "bench_velocity.segments[" + std::to_string(i) + "]", top.source());
+    s.only({"axis", "amplitude", "frequency_hz", "cycles"});
+    BenchVelocitySegment seg;
+    const std::string axis = s.choice("axis", {"x", "y", "yaw"}, "", true);
+    seg.axis = axis == "x"   ? BenchVelocitySegment::Axis::kX
+               : axis == "y" ? BenchVelocitySegment::Axis::kY
+                             : BenchVelocitySegment::Axis::kYaw;
+    seg.amplitude = s.number("amplitude", 0.0, 3.0, 0.0, true, true);
+    seg.frequency_hz = s.number("frequency_hz", 0.0, 5.0, 0.0, true, true);
+    seg.cycles = s.integer("cycles", 1, 1000, 5);
+    sc.bench_velocity.push_back(seg);
+  }
+}
+
+void parse_bench_tag(const MapReader& top, Scenario& sc) {
+  const MapReader r(top.node("bench_tag"), "bench_tag", top.source());
+  r.only({"tag_id", "motions"});
+  sc.bench_tag_id = r.integer("tag_id", 0, 100000, 0);
+  const YAML::Node list = sequence(r, "motions");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const MapReader s(list[i], "bench_tag.motions[" + std::to_string(i) + "]", top.source());
+    s.only({"vx_mps", "vy_mps", "duration_s"});
+    BenchTagMotion m;
+    m.vx_mps = s.number("vx_mps", -kMaxSpeedMps, kMaxSpeedMps, 0.0);
+    m.vy_mps = s.number("vy_mps", -kMaxSpeedMps, kMaxSpeedMps, 0.0);
+    m.duration_s = s.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+    sc.bench_tag.push_back(m);
+  }
+}
+
+}  // namespace
+
+double SpeedProfile::speed_at(double t_s, double subject_speed_mps) const {
+  switch (mode) {
+    case Mode::kSubject:
+      return subject_speed_mps;
+    case Mode::kConstant:
+      return constant_mps;
+    case Mode::kSteps: {
+      double v = steps.empty() ? 0.0 : steps.front().speed_mps;
+      for (const Step& s : steps) {
+        if (t_s >= s.t_s) v = s.speed_mps;
+      }
+      return v;
+    }
+  }
+  return 0.0;
+}
+
+Vec3 Scenario::bench_command(double t_s) const {
+  if (kind != ScenarioKind::kBenchVelocity) return Vec3::Zero();
+  double t0 = bench_pause_s;
+  for (const BenchVelocitySegment& seg : bench_velocity) {
+    const double len = static_cast<double>(seg.cycles) / seg.frequency_hz;
+    if (t_s >= t0 && t_s < t0 + len) {
+      // Test 1: v = A sin(2 pi f t), starting and ending at rest.
+      const double v = seg.amplitude * std::sin(2.0 * kPi * seg.frequency_hz * (t_s - t0));
+      switch (seg.axis) {
+        case BenchVelocitySegment::Axis::kX:
+          return Vec3(v, 0.0, 0.0);
+        case BenchVelocitySegment::Axis::kY:
+          return Vec3(0.0, v, 0.0);
+        case BenchVelocitySegment::Axis::kYaw:
+          return Vec3(0.0, 0.0, v);
+      }
+    }
+    t0 += len + bench_pause_s;
+  }
+  return Vec3::Zero();
+}
+
+double Scenario::bench_duration_s() const {
+  if (kind == ScenarioKind::kBenchVelocity) {
+    double t = bench_pause_s;
+    for (const BenchVelocitySegment& s : bench_velocity) {
+      t += static_cast<double>(s.cycles) / s.frequency_hz + bench_pause_s;
+    }
+    return t;
+  }
+  if (kind == ScenarioKind::kBenchTag) {
+    double t = start_delay_s;
+    for (const BenchTagMotion& m : bench_tag) t += m.duration_s;
+    return t + end_hold_s;
+  }
+  return 0.0;
+}
+
+const std::vector<std::string>& builtin_scenario_names() {
+  static const std::vector<std::string> names = {"paper-path",   "straight",    "speed-sweep",
+                                                 "stop-and-go",  "sharp-turn",  "tags-vanish",
+                                                 "person-stops", "handle-push", "bench-velocity",
+                                                 "bench-tag",    "bench-tag-y", "bench-detect"};
+  return names;
+}
+
+Scenario scenario_from_yaml_string(const std::string& yaml, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::ParserException& e) {
+    throw ScenarioError("scenario " + source + ": YAML syntax error at line " +
+                        std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  const MapReader top(root, "", source);
+  top.only({"name", "description", "kind", "start", "path", "speed", "start_delay_s", "duration_s",
+            "end_hold_s", "events", "tag_height_m", "bench_velocity", "bench_tag"});
+  Scenario sc;
+  sc.source_file = source;
+  sc.name = top.text("name", std::filesystem::path(source).stem().string());
+  sc.description = top.text("description", "");
+  const std::string kind =
+      top.choice("kind", {"walk", "treadmill", "bench-velocity", "bench-tag"}, "walk");
+  sc.kind = kind == "walk"             ? ScenarioKind::kWalk
+            : kind == "treadmill"      ? ScenarioKind::kTreadmill
+            : kind == "bench-velocity" ? ScenarioKind::kBenchVelocity
+                                       : ScenarioKind::kBenchTag;
+  sc.start_delay_s = top.number("start_delay_s", 0.0, 600.0, 2.0);
+  sc.duration_s = top.number("duration_s", 0.0, kMaxTimeS, 0.0);
+  sc.end_hold_s = top.number("end_hold_s", 0.0, 600.0, 2.0);
+  sc.tag_height_m = top.number("tag_height_m", 0.0, 0.6, 0.0);
+  if (sc.tag_height_m != 0.0 && sc.tag_height_m < 0.15) {
+    top.fail("tag_height_m", "= " + fmt_double(sc.tag_height_m) +
+                                 " is out of range (allowed 0 = camera height, or [0.15, 0.6])");
+  }
+  if (top.has("start")) {
+    const MapReader r(top.node("start"), "start", source);
+    r.only({"x_m", "y_m", "heading_deg"});
+    sc.start.x = r.number("x_m", -1e5, 1e5, 0.0);
+    sc.start.y = r.number("y_m", -1e5, 1e5, 0.0);
+    sc.start.theta = deg_to_rad(r.number("heading_deg", -360.0, 360.0, 0.0));
+  }
+  const bool walks = sc.kind == ScenarioKind::kWalk || sc.kind == ScenarioKind::kTreadmill;
+  if (walks) {
+    if (!top.has("path")) top.fail("path", "missing (a walk needs a path)");
+    parse_path(top, sc);
+    if (top.has("speed")) parse_speed(top, sc);
+  } else {
+    for (const char* k : {"path", "speed"}) {
+      if (top.has(k)) top.fail(k, "is not used by kind '" + kind + "'");
+    }
+  }
+  if (top.has("events")) parse_events(top, sc);
+  if (sc.kind == ScenarioKind::kBenchVelocity) {
+    if (!top.has("bench_velocity")) top.fail("bench_velocity", "missing");
+    parse_bench_velocity(top, sc);
+  } else if (top.has("bench_velocity")) {
+    top.fail("bench_velocity", "is only for kind 'bench-velocity'");
+  }
+  if (sc.kind == ScenarioKind::kBenchTag) {
+    if (!top.has("bench_tag")) top.fail("bench_tag", "missing");
+    parse_bench_tag(top, sc);
+  } else if (top.has("bench_tag")) {
+    top.fail("bench_tag", "is only for kind 'bench-tag'");
+  }
+  return sc;
+}
+
+Scenario load_scenario(const std::string& name_or_path, const std::string& scenarios_dir) {
+  namespace fs = std::filesystem;
+  fs::path file(name_or_path);
+  const auto& names = builtin_scenario_names();
+  if (std::find(names.begin(), names.end(), name_or_path) != names.end()) {
+    file = fs::path(scenarios_dir) / (name_or_path + ".yaml");
+  } else if (!fs::exists(file)) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw ScenarioError("scenario '" + name_or_path + "': not a built-in name (" + list +
+                        ") nor a readable file");
+  }
+  std::ifstream in(file);
+  if (!in) throw ScenarioError("scenario " + file.string() + ": cannot read the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return scenario_from_yaml_string(ss.str(), file.string());
+}
+
+}  // namespace canefollow::sim
