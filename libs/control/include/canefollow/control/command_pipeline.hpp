@@ -1,0 +1,79 @@
+#pragma once
+// The control path of one tick, from the person's estimate to the wheel speeds:
+//   FollowingController -> SafetySupervisor -> CommandLimiter -> eq. 12 + wheel saturation.
+// This is what the runtime loop calls each tick. Pure: time and dt from the caller, no I/O, no
+// allocation or exceptions per tick; nothing non-finite reaches the wheels.
+//
+// The structs mirror the seam's (backends/seam: BaseStatus, WheelCommand) so that this library
+// stays free of OpenCV; the loop converts:
+//   BaseHealth h{st.valid, st.link_ok, st.estop_active, st.remote_stop, st.motor_fault,
+//                st.w_meas_radps, st.force_n.x(), st.force_n.y()};
+//   WheelCommand cmd{tc.w_radps, tc.enable, tc.estop, cfg.base.command_timeout_ms};
+#include <limits>
+
+#include "canefollow/config/config.hpp"
+#include "canefollow/control/command_limiter.hpp"
+#include "canefollow/control/following_controller.hpp"
+#include "canefollow/control/safety_supervisor.hpp"
+#include "canefollow/kinematics/mecanum.hpp"
+
+namespace canefollow {
+
+/// The fields of the base's STATUS (BaseStatus) the control path uses.
+struct BaseHealth {
+  bool valid = false;    // at least one STATUS since start
+  bool link_ok = false;  // STATUS within the link timeout
+  bool estop_active = false;
+  bool remote_stop = false;
+  bool motor_fault = false;
+  WheelSpeeds w_meas_radps{};  // eq. 12 order
+  double force_x_n = 0.0;      // handle force, body frame
+  double force_y_n = 0.0;
+};
+
+struct ControlInputs {
+  static constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+  Pose2 est_phc{kNan, kNan, kNan};               // P_hc in the body frame
+  BodyTwist phc_rate_body{kNan, kNan, kNan};     // d/dt est_phc in the body frame
+  BodyTwist robot_twist_meas{kNan, kNan, kNan};  // when not finite: FK of base.w_meas_radps
+  bool left_seen = false;   // this tick had a (camera, tag) detection of the left leg
+  bool right_seen = false;  // ... of the right leg
+  bool operator_estop = false;
+  BaseHealth base;
+};
+
+struct TickCommand {
+  BodyTwist cmd_body;         // the body command to log: w_radps = IK(cmd_body)
+  BodyTwist controller_body;  // the controller's output before safety and limits (0 unless
+                              // following)
+  WheelSpeeds w_radps{};      // eq. 12 order, within base.max_wheel_radps
+  bool enable = false;        // WHEEL_CMD enable
+  bool estop = false;         // WHEEL_CMD e-stop
+  SafetyState state = SafetyState::kIdle;
+  SafetyAction action = SafetyAction::kStop;
+  bool has_event = false;
+  SafetyEvent event;         // this tick's safety transition when has_event
+  double wheel_scale = 1.0;  // the saturation's factor (1 = none)
+};
+
+class CommandPipeline {
+ public:
+  /// Validates everything it uses (throws std::invalid_argument naming the field).
+  explicit CommandPipeline(const Config& cfg);
+
+  TickCommand step(double t_s, double dt_s, const ControlInputs& in) noexcept;
+
+  const FollowingController& controller() const { return controller_; }
+  const SafetySupervisor& supervisor() const { return supervisor_; }
+  const CommandLimiter& limiter() const { return limiter_; }
+  const MecanumKinematics& kinematics() const { return kinematics_; }
+
+ private:
+  FollowingController controller_;
+  SafetySupervisor supervisor_;
+  CommandLimiter limiter_;
+  MecanumKinematics kinematics_;
+  double max_wheel_radps_;
+};
+
+}  // namespace canefollow
