@@ -41,6 +41,7 @@ struct RenderSettings {
   std::uint8_t tag_white = 225;        // grey level of its white cells
 };
 
+/// Caches each tag's texture on first use: one Renderer per thread (e.g. one per camera).
 class Renderer {
  public:
   /// Throws std::invalid_argument for an unknown family or a camera of non-positive size or
