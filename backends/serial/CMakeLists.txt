@@ -1,1 +1,6 @@
-# filled in by its owner
+# The real base: the microcontroller over a Linux serial port (spec/protocol.md).
+cf_library(serial SOURCES src/serial_port.cpp src/serial_base.cpp
+           DEPS canefollow::seam canefollow::config canefollow::protocol
+           # seam.hpp includes perception/types.hpp but cf_seam does not carry it (yet)
+           canefollow::perception)
+cf_test(serial_test SOURCES test/serial_test.cpp DEPS canefollow::serial)

@@ -106,7 +106,7 @@ TEST(Firmware, PiReachesCommandedSpeedsOnThePlant) {
   Harness h;
   const std::array<float, 4> w{10.0f, -5.0f, 20.0f, 30.0f};
   h.run(500000, w, kEnable, kCmdPeriodUs);
-  // Closed loop: both poles near -110 /s (config.hpp), zero steady error from the integral;
+  // Closed loop: both poles at -112 /s (config.hpp), zero steady error from the integral;
   // 0.5 s is over 50 time constants. 0.06 rad/s allows the 1 rpm
   // resolution of the rotor speed (0.105 / 19.2 = 0.0055 rad/s) and the integral's settling.
   for (std::size_t i = 0; i < 4; ++i) {
@@ -196,9 +196,11 @@ TEST(Firmware, EstopCommandZeroesWheelsAtOnce) {
   EXPECT_TRUE(h.board_.core().estop_active());
   h.tick();
   for (const Wheel w : kWheels) EXPECT_EQ(h.board_.core().wheel_setpoint_radps(w), 0.0f);
-  // Braking at the 20 A limit: tau * dw/dt = -8 * 20 - w, so 48 -> 0 takes
-  // tau * ln((160 + 48) / 160) = 0.04 * 0.262 = 10.5 ms; allow 20 ms.
-  h.run(20000, full, kEnable | kEstop, kCmdPeriodUs);
+  // Braking at the 20 A limit: tau * dw/dt = -8 * 20 - w, so 48 -> 0 would take
+  // tau * ln((160 + 48) / 160) = 0.04 * 0.262 = 10.5 ms; the PI leaves the limit on the way
+  // (kp * w < 20 A - I) and the 9 ms poles finish it: below 0.5 rad/s at 22 ms in a
+  // hand simulation of the same loop; allow 30 ms.
+  h.run(30000, full, kEnable | kEstop, kCmdPeriodUs);
   EXPECT_LT(h.max_abs_wheel(), 0.5);
   EXPECT_TRUE(h.last_status_->flags & proto::kStatusFlagEstop);
 }
@@ -220,10 +222,12 @@ TEST(Firmware, RemoteStopLatchesAndClearsOnlyByACommandAfterRelease) {
   const std::array<float, 4> w{20.0f, 20.0f, 20.0f, 20.0f};
   h.run(300000, w, kEnable, kCmdPeriodUs);
   h.board_.core().set_remote_stop(true);
-  h.run(30000, w, kEnable, kCmdPeriodUs);  // enable + no e-stop, but the remote is pressed
+  h.run(100000, w, kEnable, kCmdPeriodUs);  // enable + no e-stop, but the remote is pressed
   EXPECT_TRUE(h.board_.core().estop_active());
   EXPECT_EQ(h.last_status_->flags, proto::kStatusFlagEstop | proto::kStatusFlagRemoteStop);
-  EXPECT_LT(h.max_abs_wheel(), 0.5);
+  // From 20 rad/s the brake stays inside the current limit: the 9 ms double pole gives
+  // 20 (1 + a t) exp(-a t), a = 112 /s, below 0.1 rad/s after 66 ms.
+  EXPECT_LT(h.max_abs_wheel(), 0.1);
   h.board_.core().set_remote_stop(false);
   h.run(4000);                                  // two ticks: one STATUS
   EXPECT_TRUE(h.board_.core().estop_active());  // released, still latched
@@ -241,8 +245,9 @@ TEST(Firmware, EnableClearActivelyBrakesAndHoldsZero) {
   h.run(2000, {}, 0, kCmdPeriodUs);
   // The PI pushes against the motion (front-left sign +1: negative current)...
   EXPECT_LT(h.board_.motor_of(Wheel::kFrontLeft).applied_current_a(), -4.0);
-  // ...and stops it far faster than coasting (tau ln(100) = 184 ms to 0.1 rad/s).
-  h.run(30000, {}, 0, kCmdPeriodUs);
+  // ...and stops it far faster than coasting (tau ln(100) = 184 ms to 0.1 rad/s); the loop's
+  // 9 ms double pole takes about 60 ms.
+  h.run(80000, {}, 0, kCmdPeriodUs);
   EXPECT_LT(h.max_abs_wheel(), 0.1);
 }
 
@@ -349,7 +354,7 @@ TEST(Firmware, MotorFaultSetsFlagAndStopsAllWheels) {
   const std::array<float, 4> w{20.0f, 20.0f, 20.0f, 20.0f};
   h.run(300000, w, kEnable, kCmdPeriodUs);
   h.board_.motor(1).set_fault(true);
-  h.run(50000, w, kEnable, kCmdPeriodUs);
+  h.run(100000, w, kEnable, kCmdPeriodUs);  // 66 ms to brake from 20 rad/s (see above)
   EXPECT_TRUE(h.last_status_->flags & proto::kStatusFlagMotorFault);
   for (const Wheel wh : kWheels) EXPECT_EQ(h.board_.core().wheel_setpoint_radps(wh), 0.0f);
   EXPECT_EQ(h.board_.motor(1).applied_current_a(), 0.0);  // the faulted one is let go

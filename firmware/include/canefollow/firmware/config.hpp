@@ -37,11 +37,13 @@ struct FirmwareConfig {
   std::uint32_t status_divider = 2;        // one STATUS every 2 loop ticks: 250 Hz (>= 120 Hz)
 
   // Velocity PI per wheel, wheel rad/s in, motor current (A) out. On the default plant
-  // (tau 40 ms, 8 rad/s per A) these place both closed-loop poles near 8 ms, critically damped:
-  // (1 + K kp)^2 = 4 tau K ki. A pole-cancelling PI (ki = kp / tau) would leave a 40 ms tail
-  // after every saturation or push. kp 2 A per wheel rad/s is 8.9 C620 counts per rotor rpm.
-  float kp_a_per_radps = 2.0f;
-  float ki_a_per_rad = 200.0f;
+  // (host/motor_plant.hpp: tau 40 ms, K 8 rad/s per A) these give a critically damped loop,
+  // (1 + K kp)^2 = 4 tau K ki, both poles at -112 /s (9 ms), and stay stable with one tick of
+  // feedback delay (CAN). A pole-cancelling PI (ki = kp / tau) would leave a 40 ms tail after
+  // every saturation or push; a stiffer one (kp 2) oscillates with that delay. kp 1 A per
+  // wheel rad/s is 4.4 C620 counts per rotor rpm.
+  float kp_a_per_radps = 1.0f;
+  float ki_a_per_rad = 60.0f;
   float max_current_a = 20.0f;    // C620 command range (+-20 A, 16384 counts)
   float max_wheel_radps = 48.0f;  // commands are clamped to this
 
