@@ -865,6 +865,16 @@ Config config_from_node(const YAML::Node& root) {
   return cfg;
 }
 
+/// The one YAML document of a file (none: a null node, the defaults).
+YAML::Node load_one_document(const std::string& text) {
+  const std::vector<YAML::Node> docs = YAML::LoadAll(text);
+  if (docs.size() > 1) {
+    fail("the file holds " + std::to_string(docs.size()) +
+         " YAML documents (separated by ---); a configuration is one");
+  }
+  return docs.empty() ? YAML::Node() : docs.front();
+}
+
 std::string parse_error(const YAML::ParserException& e) {
   return "line " + std::to_string(e.mark.line + 1) + ", column " +
          std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg;
@@ -875,7 +885,7 @@ std::string parse_error(const YAML::ParserException& e) {
 Config config_from_yaml_string(const std::string& yaml) {
   YAML::Node root;
   try {
-    root = YAML::Load(yaml);
+    root = load_one_document(yaml);
   } catch (const YAML::ParserException& e) {
     fail(parse_error(e));
   }
@@ -899,7 +909,7 @@ Config load_config(const std::string& path) {
   if (in.bad()) fail("cannot read '" + path + "': " + std::strerror(errno));
   YAML::Node root;
   try {
-    root = YAML::Load(text.str());
+    root = load_one_document(text.str());
   } catch (const YAML::ParserException& e) {
     fail(path + ": " + parse_error(e));
   }

@@ -590,6 +590,12 @@ TEST(ConfigFile, NotYamlNamesTheLine) {
             "config: " + path + ": line 2, column 11: not valid YAML: illegal map value");
 }
 
+TEST(ConfigFile, SeveralYamlDocumentsAreRefused) {
+  EXPECT_EQ(error_of("rate_hz: 120\n---\nrate_hz: 100\n"),
+            "config: the file holds 2 YAML documents (separated by ---); a configuration is one");
+  EXPECT_EQ(config_from_yaml_string("---\nrate_hz: 100\n").rate_hz, 100.0);
+}
+
 TEST(ConfigFile, ErrorsFromAFileAreOneLine) {
   const std::string path = write_temp("bad_cutoff.yaml", "filter:\n  cutoff_hz: 100\n");
   const std::string message = load_error(path);
