@@ -323,3 +323,37 @@ TEST(SerialBase, ReconnectsAfterTheDeviceComesBack) {
 
 }  // namespace
 }  // namespace canefollow
+
+namespace canefollow {
+namespace {
+
+TEST(SerialBase, TakesPortBaudAndLinkTimeoutFromConfig) {
+  PtyMaster mcu;
+  Config config = default_config();
+  config.base.serial.port = mcu.slave_path();
+  config.safety.link_timeout_s = 0.05;
+  SerialBase base(config);
+  EXPECT_TRUE(base.connected());
+  EXPECT_EQ(base.port().path(), mcu.slave_path());
+  EXPECT_EQ(base.port().baud(), 921600);  // the config's default
+  mcu.write(frame(proto::Status{}, 0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(base.read(3.0).link_ok);
+  EXPECT_TRUE(base.read(3.05).link_ok);
+  EXPECT_FALSE(base.read(3.06).link_ok);  // 60 ms of silence > 50 ms
+}
+
+TEST(SerialBase, BadLinkTimeoutIsRejectedNamingTheKey) {
+  Config config = default_config();
+  config.base.serial.port = "/dev/null";
+  config.safety.link_timeout_s = -1.0;
+  try {
+    SerialBase base(config);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("safety.link_timeout_s"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace canefollow
