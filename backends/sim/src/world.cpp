@@ -293,8 +293,14 @@ void SimWorld::update_scene_and_truth(double dt_s) {
   if (person_) {
     const PersonState& ps = person_->state();
     const Vec2 hand_xy = transform_point(ps.X_world_pelvis, p_person_hand_);
-    const Vec3 p_world_hand(hand_xy.x(), hand_xy.y(),
-                            ps.pelvis_ground_z_m + params_.handle.height_m);
+    // The hand holds the handle at its height above the ground plane, along the ground's
+    // normal (on a slope the user holds the cane as tilted as the robot): zero force at the
+    // target on any grade.
+    const Vec2 pelvis_xy(ps.X_world_pelvis.x, ps.X_world_pelvis.y);
+    const double ground_z_hand =
+        ps.pelvis_ground_z_m + gradient_world_.head<2>().dot(hand_xy - pelvis_xy);
+    const Vec3 p_world_hand = Vec3(hand_xy.x(), hand_xy.y(), ground_z_hand) +
+                              params_.handle.height_m * X_world_body3_.linear().col(2);
     tr.p_world_hand = p_world_hand;
     const HandleParameters& hp = params_.handle;
     const Vec3 d = p_world_hand - p_world_handle;
