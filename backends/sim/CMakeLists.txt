@@ -10,8 +10,8 @@ cf_test(sim_test
   SOURCES test/gait_test.cpp test/path_scenario_test.cpp test/cameras_test.cpp
           test/world_test.cpp
   DEPS canefollow::sim)
-if(CANEFOLLOW_BENCHMARKS)
-  add_executable(sim_world_bench bench/world_bench.cpp)
-  target_compile_options(sim_world_bench PRIVATE ${CANEFOLLOW_WARNINGS})
-  target_link_libraries(sim_world_bench PRIVATE canefollow::sim benchmark::benchmark)
-endif()
+# The world's own speed (a plain program: bench/world_bench.cpp prints CPU time).
+add_executable(sim_world_bench bench/world_bench.cpp)
+target_compile_options(sim_world_bench PRIVATE ${CANEFOLLOW_WARNINGS})
+target_compile_definitions(sim_world_bench PRIVATE CANEFOLLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(sim_world_bench PRIVATE canefollow::sim)

@@ -19,6 +19,11 @@ constexpr double kAnkleLiftM = 0.08;
 // centre of mass is fastest in double support (Cavagna et al. 1977).
 constexpr double kFastestPhase = 0.05;
 
+// The ankle joint is about 4 cm behind the mid-foot centre of pressure that the centre of
+// mass passes over at mid-stance (foot length 0.152 H, ankle 0.05-0.06 m ahead of the heel,
+// Winter 2009): 0.065 x a 0.62 m step. An estimate.
+constexpr double kAnkleBehindComPerStep = 0.065;
+
 double frac(double x) {
   return x - std::floor(x);
 }
@@ -72,9 +77,15 @@ void Person::plan_swing(int leg) {
   } else {
     const double v_pred = 0.5 * (speed_ + std::max(speed_cmd_, speed_));
     const double s_hs = s_ + v_pred * t_swing;
-    // The leading foot lands about half a step length ahead of the centre of mass.
+    // Foot placement: the centre of mass passes over the stance foot at mid-stance (the
+    // inverted pendulum), i.e. half the stance time (stance_fraction x stride time / 2 =
+    // stance_fraction x step time) after heel strike; the landing point is thus
+    // stance_fraction x step length ahead of the centre of mass. The centre of pressure
+    // under the centre of mass lies on average at the mid-foot, a few cm ahead of the ankle
+    // joint: the ankle lands kAnkleBehindComPerStep x L behind that point.
     const double step_m = std::sqrt(60.0 * v_pred * subject_.walk_ratio_m_per_spm);
-    s_to = s_hs + 0.5 * step_m * (1.0 + subject_.step_length_cv * clamped_normal(rng_, n01_));
+    s_to = s_hs + (beta - kAnkleBehindComPerStep) * step_m *
+                      (1.0 + subject_.step_length_cv * clamped_normal(rng_, n01_));
     s_to = std::min(s_to, path_.length_m());
   }
   const double side = leg == kLeft ? 1.0 : -1.0;
