@@ -21,7 +21,7 @@ if(CANEFOLLOW_SANITIZE)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
@@ -77,6 +77,7 @@ add_subdirectory(backends/sim)
 if(EXISTS ${PROJECT_SOURCE_DIR}/backends/sim/render/CMakeLists.txt)
   add_subdirectory(backends/sim/render)
 endif()
+add_subdirectory(backends/sim_base)
 # The following loop, shared by the robot and the simulator.
 add_subdirectory(runtime)
 # Programs.

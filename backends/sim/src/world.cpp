@@ -310,6 +310,8 @@ void SimWorld::update_scene_and_truth(double dt_s) {
           ((p_world_hand - p_world_hand_prev_) - (p_world_handle - p_world_handle_prev_)) / dt_s;
     }
     f_world.head<2>() = hp.stiffness_xy_npm * d.head<2>() + hp.damping_xy_nspm * v_rel.head<2>();
+    const double f_xy = f_world.head<2>().norm();
+    if (f_xy > hp.max_horizontal_n) f_world.head<2>() *= hp.max_horizontal_n / f_xy;
     const double lean = hp.lean_fraction_of_weight * subject_.weight_kg * kGravityMps2 *
                         (1.0 + hp.lean_modulation * std::sin(4.0 * kPi * ps.stride_phase));
     const double walking = ps.mode == PersonMode::kStanding ? 0.0 : 1.0;

@@ -1,5 +1,7 @@
 #include "canefollow/config/config.hpp"
 
+#include <cmath>
+
 namespace canefollow {
 
 namespace {
@@ -31,15 +33,24 @@ CameraConfig make_camera(const char* name, Vec3 xyz_m, double heading_deg) {
 
 Config default_config() {
   Config cfg;
-  // Paper Fig. 3: cam0 and cam3 at 30 deg to forward at the front corners, cam1 and cam2
-  // perpendicular at the sides, mirror-symmetric; all at tag height (0.30 m, mid-calf of a
-  // 1.6-1.75 m adult). The body is 0.40 m x 0.40 m (a + b = 0.40 m).
+  // Paper Fig. 3: cam0 and cam3 at 30 deg to forward, cam1 and cam2 perpendicular,
+  // mirror-symmetric, all at tag height. The paper gives no positions; here they sit on the
+  // cane's central column, 0.10 m from the robot's centre along their own axes, at 0.30 m
+  // (mid-calf of a 1.6-1.75 m adult). From there cam0 sees the user's legs over their whole
+  // fore-aft swing (x 0.05-0.65 m at y 0.45 m: bearings 35-95 deg from cam0's position
+  // fall in cam0's -14..74 deg and cam1's 46..134 deg, which overlap around the user), while
+  // cameras at the body's front corners would see the user only at the edge of cam0's view.
   constexpr double kCameraHeightM = 0.30;
+  constexpr double kColumnRadiusM = 0.10;
+  auto on_column = [&](double heading_deg) {
+    const double h = deg_to_rad(heading_deg);
+    return Vec3(kColumnRadiusM * std::cos(h), kColumnRadiusM * std::sin(h), kCameraHeightM);
+  };
   cfg.cameras = {
-      make_camera("cam0", Vec3(0.20, 0.17, kCameraHeightM), 30.0),
-      make_camera("cam1", Vec3(0.02, 0.20, kCameraHeightM), 90.0),
-      make_camera("cam2", Vec3(0.02, -0.20, kCameraHeightM), -90.0),
-      make_camera("cam3", Vec3(0.20, -0.17, kCameraHeightM), -30.0),
+      make_camera("cam0", on_column(30.0), 30.0),
+      make_camera("cam1", on_column(90.0), 90.0),
+      make_camera("cam2", on_column(-90.0), -90.0),
+      make_camera("cam3", on_column(-30.0), -30.0),
   };
   return cfg;
 }

@@ -29,6 +29,7 @@ TickCommand CommandPipeline::step(double t_s, double dt_s, const ControlInputs& 
   si.motor_fault = in.base.motor_fault;
   si.force_x_n = in.base.force_x_n;
   si.force_y_n = in.base.force_y_n;
+  si.force_z_n = in.base.force_z_n;
   si.at_rest = limiter_.at_rest(kAtRestTol);
   const SafetyDecision d = supervisor_.step(t_s, si);
   out.state = d.state;

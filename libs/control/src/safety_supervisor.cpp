@@ -115,8 +115,11 @@ SafetyDecision SafetySupervisor::step(double t_s, const SafetyInputs& in) noexce
   }
   const bool lost = !seen_any_ || !(t_s - t_last_any_ < cfg_.lost_timeout_s);
 
-  // Handle load (horizontal magnitude); a non-finite force is treated as an overload.
-  const double force_n = std::hypot(in.force_x_n, in.force_y_n);
+  // Handle load: the magnitude of the 3-axis force, so that leaning on the cane (mostly
+  // vertical) and falling onto it (vertical and horizontal) both count; a non-finite force
+  // is treated as an overload.
+  const double force_n = std::sqrt(in.force_x_n * in.force_x_n + in.force_y_n * in.force_y_n +
+                                   in.force_z_n * in.force_z_n);
   const bool overload = !std::isfinite(force_n) || force_n > cfg_.handle_force_limit_n;
   if (overload) {
     force_hold_ = true;

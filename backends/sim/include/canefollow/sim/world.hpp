@@ -37,6 +37,11 @@ struct HandleParameters {
   double stiffness_xy_npm = 1000.0;
   // Arm endpoint viscosity 5-30 N s/m (Tsuji et al., Biol Cybern 1995).
   double damping_xy_nspm = 20.0;
+  // The user does not drag the robot: when it lags or leads, the arm gives way and the
+  // grip lets the handle slide or trail, so the horizontal force saturates at a firm pull
+  // of 50 N (estimate: comfortable sustained push/pull forces of 40-60 N, Snook & Ciriello's
+  // tables for one-handed tasks).
+  double max_horizontal_n = 50.0;
   // Vertically the elbow lets the hand follow the handle: 200 N/m (estimate).
   double stiffness_z_npm = 200.0;
   // Healthy users rest a little weight on a cane: 3 % of body weight (estimate; patients

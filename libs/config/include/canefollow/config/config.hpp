@@ -123,9 +123,13 @@ struct TargetConfig {
 
 struct ControlConfig {
   TargetConfig target;
-  PidAxisConfig pid_x{3.0, 0.5, 0.05, 10.0, 0.3, 2.0};
-  PidAxisConfig pid_y{3.0, 0.5, 0.05, 10.0, 0.3, 1.5};
-  PidAxisConfig pid_theta{3.0, 0.3, 0.05, 10.0, 0.5, 2.5};
+  // The paper gives no gains. Position PI(D) on a velocity-commanded base: the closed loop
+  // is s^2 + kp s + ki, so kp = 4 /s and ki = 4 /s^2 give a critically damped pair at 2 rad/s,
+  // and the integrator may carry a full walking speed (i_limit = out_limit) so the paper's
+  // PID-only method has no steady error at constant speed.
+  PidAxisConfig pid_x{4.0, 4.0, 0.1, 10.0, 2.0, 2.0};
+  PidAxisConfig pid_y{4.0, 4.0, 0.1, 10.0, 1.5, 1.5};
+  PidAxisConfig pid_theta{4.0, 4.0, 0.05, 10.0, 2.5, 2.5};
   Switch feedforward = Switch::kAuto;           // person's estimated velocity
   Switch latency_compensation = Switch::kAuto;  // predict to when the command takes effect
   Switch turn_coupling = Switch::kAuto;         // the shift that turning puts on the person

@@ -29,6 +29,7 @@ struct BaseHealth {
   WheelSpeeds w_meas_radps{};  // eq. 12 order
   double force_x_n = 0.0;      // handle force, body frame
   double force_y_n = 0.0;
+  double force_z_n = 0.0;
 };
 
 struct ControlInputs {

@@ -1,0 +1,35 @@
+#pragma once
+// The subcommands of `canefollow` (spec/interfaces.md). Each add_*_command registers its
+// options and a callback that runs the command and sets `exit_code`.
+#include <CLI/CLI.hpp>
+
+#include <csignal>
+#include <filesystem>
+#include <string>
+#include <stdexcept>
+
+namespace canefollow {
+
+/// Set by SIGINT / SIGTERM; long runs stop at the next tick and close their outputs.
+extern volatile std::sig_atomic_t g_stop_requested;
+
+/// Bad input from the command line (exit status 2), one line naming the option, the value and
+/// what is allowed.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+void add_sim_command(CLI::App& app, int& exit_code);
+/// The robot configuration from `path` (or the built-in default when empty), with `method`
+/// (paper | improved, empty: the file's) applied and validated.
+struct Config;
+Config load_config_with_method(const std::string& path, const std::string& method);
+/// Runs tools/plot_trial.py on a trial folder; returns its exit status.
+int run_figures(const std::filesystem::path& dir, bool quiet);
+
+void add_experiment_command(CLI::App& app, int& exit_code);
+void add_run_command(CLI::App& app, int& exit_code);
+void add_replay_command(CLI::App& app, int& exit_code);
+
+}  // namespace canefollow

@@ -1,0 +1,222 @@
+// `canefollow experiment NAME`: the paper's tests and experiments as batches of simulated
+// trials (spec/system.md section 7), both methods on the same worlds, with statistics.
+//   exp1   Experiment 1: P1..P6, asphalt and brick, two trials each, paper-path
+//   exp2   Experiment 2: P1, P3, P6 at their seven Table I speeds, paper-path
+//   test1  Test 1: bench-velocity (the base alone follows sinusoidal velocity profiles)
+//   test2  Test 2: bench-tag (a fixed tag carried past the robot)
+//   test3  Test 3: bench-detect (the person on a treadmill before the standing robot)
+// Writes results.csv (one row per trial and segment) and, with figures, the analysis
+// (tools/analyze_experiment.py: tables, RM ANOVA, regressions, figures).
+#include <fmt/format.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include "canefollow/sim/subject.hpp"
+#include "commands.hpp"
+#include "sim_trial.hpp"
+#include "trial_output.hpp"
+
+namespace canefollow {
+
+namespace {
+
+struct ExperimentOptions {
+  std::string name;
+  std::string config_path;
+  std::string methods = "paper,improved";
+  std::string out;
+  std::string sensing = "geometric";
+  int jobs = 0;
+  int trials = 2;
+  double duration_s = 0.0;
+  bool quiet = false;
+  bool no_figures = false;
+  bool keep_logs = false;
+};
+
+struct Job {
+  std::string method;
+  TrialOptions trial;
+  int trial_index = 0;
+  TrialResult result;
+  std::string error;
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+std::vector<Job> plan(const ExperimentOptions& o) {
+  std::vector<Job> jobs;
+  const auto methods = split(o.methods);
+  for (const auto& m : methods)
+    if (m != "paper" && m != "improved")
+      throw UsageError(fmt::format("--methods: '{}' is not a method; allowed: paper, improved", m));
+  auto add = [&](const std::string& scenario, const std::string& subject, const std::string& ground,
+                 std::uint64_t seed, int index, double speed) {
+    for (const auto& m : methods) {
+      Job j;
+      j.method = m;
+      j.trial.scenario = scenario;
+      j.trial.subject = subject;
+      j.trial.ground = ground;
+      j.trial.seed = seed;
+      j.trial.sensing = o.sensing;
+      j.trial.duration_s = o.duration_s;
+      j.trial.speed_mps = speed;
+      j.trial.quiet = true;
+      j.trial.figures = false;
+      j.trial_index = index;
+      jobs.push_back(j);
+    }
+  };
+  if (o.name == "exp1") {
+    for (const auto& s : sim::paper_subjects())
+      for (const char* g : {"asphalt", "brick"})
+        for (int k = 1; k <= o.trials; ++k) add("paper-path", s.name, g, static_cast<std::uint64_t>(k), k, 0.0);
+  } else if (o.name == "exp2") {
+    for (const auto& s : sim::paper_subjects()) {
+      if (!s.has_exp2) continue;
+      for (int k = 0; k < 7; ++k)
+        add("paper-path", s.name, "asphalt", static_cast<std::uint64_t>(k + 1), k + 1,
+            s.speeds_exp2_mps[static_cast<std::size_t>(k)]);
+    }
+  } else if (o.name == "test1") {
+    add("bench-velocity", "P1", "asphalt", 1, 1, 0.0);
+  } else if (o.name == "test2") {
+    add("bench-tag", "P1", "asphalt", 1, 1, 0.0);
+  } else if (o.name == "test3") {
+    for (int k = 1; k <= 5; ++k) add("bench-detect", "P1", "asphalt", static_cast<std::uint64_t>(k), k, 0.0);
+  } else {
+    throw UsageError(fmt::format(
+        "experiment: '{}' is not an experiment; allowed: exp1, exp2, test1, test2, test3", o.name));
+  }
+  return jobs;
+}
+
+void write_results_csv(const std::filesystem::path& path, const std::vector<Job>& jobs) {
+  std::ofstream out(path);
+  out << "experiment_trial,method,scenario,subject,ground,seed,speed_mps,segment,kind,samples,"
+         "x_mean_abs_m,y_mean_abs_m,theta_mean_abs_deg,xy_mean_m,x_rms_m,y_rms_m,theta_rms_deg,"
+         "mean_speed_mps,left_leg_rate,right_leg_rate,events,realtime_factor\n";
+  for (const Job& j : jobs) {
+    if (!j.error.empty()) continue;
+    const TrialResult& r = j.result;
+    auto row = [&](const std::string& seg, const char* kind, const ErrorStats& s) {
+      out << fmt::format("{},{},{},{},{},{},{:.4f},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{},{:.4g}\n",
+                         j.trial_index, r.method, r.scenario, r.subject, r.ground, r.seed,
+                         j.trial.speed_mps > 0 ? j.trial.speed_mps : r.mean_speed_mps, seg, kind,
+                         s.samples, s.x_mean_abs_m, s.y_mean_abs_m, s.theta_mean_abs_deg,
+                         s.xy_mean_m, s.x_rms_m, s.y_rms_m, s.theta_rms_deg, r.mean_speed_mps,
+                         r.left_leg_rate, r.right_leg_rate, r.events.size(), r.realtime_factor);
+    };
+    auto triple = [&](const std::string& seg, const ErrorTriple& e) {
+      row(seg, "tracking", e.tracking);
+      row(seg, "tracking_pointfoot", e.tracking_pointfoot);
+      row(seg, "tracking_self", e.tracking_self);
+    };
+    triple("overall", r.overall);
+    for (const SegmentResult& s : r.segments) triple(s.name, s.errors);
+    row("overall", "estimation", r.estimation);
+  }
+}
+
+}  // namespace
+
+void add_experiment_command(CLI::App& app, int& exit_code) {
+  auto o = std::make_shared<ExperimentOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "experiment", "The paper's tests and experiments as batches of simulated trials (exp1, "
+                    "exp2, test1, test2, test3), both methods, with statistics");
+  cmd->add_option("name", o->name, "exp1 | exp2 | test1 | test2 | test3")->required();
+  cmd->add_option("--config", o->config_path, "Robot configuration (YAML)")->check(CLI::ExistingFile);
+  cmd->add_option("--methods", o->methods, "Comma-separated methods")->capture_default_str();
+  cmd->add_option("--sensing", o->sensing, "geometric | image")
+      ->check(CLI::IsMember({"geometric", "image"}))
+      ->capture_default_str();
+  cmd->add_option("--trials", o->trials, "Trials per subject and ground (exp1)")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  cmd->add_option("--duration", o->duration_s, "Cut every trial short (s)")->check(CLI::PositiveNumber);
+  cmd->add_option("--jobs", o->jobs, "Trials run at once (default: the number of cores)")
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--out", o->out, "Output folder (default: a new folder under runs/)");
+  cmd->add_flag("--keep-logs", o->keep_logs, "Write every trial's output folder too");
+  cmd->add_flag("--quiet", o->quiet, "No progress");
+  cmd->add_flag("--no-figures", o->no_figures, "Skip the analysis figures");
+  cmd->callback([o, &exit_code]() {
+    std::vector<Job> jobs = plan(*o);
+    const Config paper = load_config_with_method(o->config_path, "paper");
+    const Config improved = load_config_with_method(o->config_path, "improved");
+    const std::filesystem::path dir =
+        o->out.empty() ? new_run_dir("runs", "experiment-" + o->name) : std::filesystem::path(o->out);
+    std::filesystem::create_directories(dir);
+    if (o->keep_logs) {
+      for (Job& j : jobs)
+        j.trial.out_dir = dir / fmt::format("{}-{}-{}-{}-{}", j.trial.subject, j.trial.ground,
+                                            j.trial_index, j.method, j.trial.scenario);
+    }
+    const unsigned n_threads = o->jobs > 0 ? static_cast<unsigned>(o->jobs)
+                                           : std::max(1u, std::thread::hardware_concurrency());
+    std::atomic<std::size_t> next{0};
+    std::atomic<std::size_t> done{0};
+    std::mutex print_mutex;
+    auto worker = [&]() {
+      for (;;) {
+        const std::size_t i = next++;
+        if (i >= jobs.size() || g_stop_requested != 0) return;
+        Job& j = jobs[i];
+        try {
+          j.result = run_trial(j.method == "paper" ? paper : improved, j.trial);
+        } catch (const std::exception& e) {
+          j.error = e.what();
+        }
+        const std::size_t k = ++done;
+        if (!o->quiet) {
+          std::lock_guard<std::mutex> lock(print_mutex);
+          if (j.error.empty()) {
+            fmt::print(stderr, "  [{}/{}] {} {} {} trial {} {}: tracking |xy| {:.1f} mm, self x {:.1f} y {:.1f} mm theta {:.1f} deg ({:.0f}x real time)\n",
+                       k, jobs.size(), j.trial.scenario, j.trial.subject, j.trial.ground,
+                       j.trial_index, j.method, 1000 * j.result.overall.tracking.xy_mean_m,
+                       1000 * j.result.overall.tracking_self.x_mean_abs_m,
+                       1000 * j.result.overall.tracking_self.y_mean_abs_m,
+                       j.result.overall.tracking_self.theta_mean_abs_deg, j.result.realtime_factor);
+          } else {
+            fmt::print(stderr, "  [{}/{}] {} {} {}: failed: {}\n", k, jobs.size(), j.trial.scenario,
+                       j.trial.subject, j.method, j.error);
+          }
+        }
+      }
+    };
+    std::vector<std::thread> threads;
+    for (unsigned t = 0; t < n_threads; ++t) threads.emplace_back(worker);
+    for (auto& t : threads) t.join();
+    write_results_csv(dir / "results.csv", jobs);
+    int failures = 0;
+    for (const Job& j : jobs) failures += j.error.empty() ? 0 : 1;
+    const std::string script = (tools_dir() / "analyze_experiment.py").string();
+    const std::string cmdline = fmt::format("/usr/bin/python3 '{}' '{}' {}", script, dir.string(),
+                                            o->no_figures ? "--no-figures" : "");
+    const int rc = std::system(cmdline.c_str());
+    if (rc != 0) fmt::print(stderr, "canefollow: warning: the analysis script failed ({})\n", rc);
+    fmt::print("\n  results: {}\n", std::filesystem::absolute(dir / "results.csv").string());
+    exit_code = g_stop_requested != 0 ? 130 : (failures > 0 ? 1 : 0);
+  });
+}
+
+}  // namespace canefollow

@@ -1,0 +1,132 @@
+// `canefollow sim`: one closed-loop simulated trial (spec/interfaces.md).
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include "canefollow/config/config_yaml.hpp"
+#include "commands.hpp"
+#include "sim_trial.hpp"
+#include "trial_output.hpp"
+
+namespace canefollow {
+
+volatile std::sig_atomic_t g_stop_requested = 0;
+
+namespace {
+
+struct SimCliOptions {
+  std::string config_path;
+  std::string method;
+  TrialOptions trial;
+  std::string out;
+  bool json = false;
+  bool print_config = false;
+  bool no_figures = false;
+};
+
+/// Does the robot file set person.calf_radius_m itself? Otherwise the simulated subject's own
+/// calf radius is what the robot is told (spec/simulation.md: "by default the subject's").
+bool file_sets_calf_radius(const std::string& path) {
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    return root["person"] && root["person"]["calf_radius_m"];
+  } catch (const std::exception&) {
+    return false;  // load_config has already reported a bad file
+  }
+}
+
+}  // namespace
+
+Config load_config_with_method(const std::string& path, const std::string& method) {
+  Config cfg = path.empty() ? default_config() : load_config(path);
+  if (!method.empty()) {
+    if (method == "paper") {
+      cfg.method = Method::kPaper;
+    } else if (method == "improved") {
+      cfg.method = Method::kImproved;
+    } else {
+      throw UsageError(
+          fmt::format("--method: '{}' is not a method; allowed: paper, improved", method));
+    }
+  }
+  validate(cfg);
+  return cfg;
+}
+
+int run_figures(const std::filesystem::path& dir, bool quiet) {
+  const std::filesystem::path script = tools_dir() / "plot_trial.py";
+  const std::string cmd =
+      fmt::format("/usr/bin/python3 '{}' '{}'{}", script.string(), dir.string(),
+                  quiet ? " 2>/dev/null" : "");
+  return std::system(cmd.c_str());
+}
+
+void add_sim_command(CLI::App& app, int& exit_code) {
+  auto opts = std::make_shared<SimCliOptions>();
+  CLI::App* sim = app.add_subcommand(
+      "sim", "Closed-loop simulated trial: person, four cameras, perception, fusion, control, "
+             "simulated base; prints a table of results and writes an output folder");
+  sim->add_option("--config", opts->config_path, "Robot configuration (YAML); defaults built in")
+      ->check(CLI::ExistingFile);
+  sim->add_option("--scenario", opts->trial.scenario,
+                  "Scenario name (paper-path, straight, speed-sweep, stop-and-go, sharp-turn, "
+                  "tags-vanish, person-stops, handle-push, bench-velocity, bench-tag, "
+                  "bench-detect) or a scenario YAML file")
+      ->capture_default_str();
+  sim->add_option("--subject", opts->trial.subject, "Subject of the paper's Table I")
+      ->check(CLI::IsMember({"P1", "P2", "P3", "P4", "P5", "P6"}))
+      ->capture_default_str();
+  sim->add_option("--ground", opts->trial.ground, "Ground")
+      ->check(CLI::IsMember({"asphalt", "brick"}))
+      ->capture_default_str();
+  sim->add_option("--method", opts->method, "Overrides the config's method (default improved)")
+      ->check(CLI::IsMember({"paper", "improved"}));
+  sim->add_option("--sensing", opts->trial.sensing, "Camera simulation")
+      ->check(CLI::IsMember({"geometric", "image"}))
+      ->capture_default_str();
+  sim->add_option("--seed", opts->trial.seed, "Random seed of the world")->capture_default_str();
+  sim->add_option("--duration", opts->trial.duration_s, "Cut the scenario short (s)")
+      ->check(CLI::PositiveNumber);
+  sim->add_option("--base", opts->trial.base, "sim, or serial:PATH (a microcontroller)")
+      ->capture_default_str();
+  sim->add_option("--out", opts->out, "Output folder (default: a new folder under runs/)");
+  sim->add_flag("--json", opts->json, "Print the summary JSON on stdout instead of the table");
+  sim->add_flag("--quiet", opts->trial.quiet, "No progress on stderr");
+  sim->add_flag("--no-figures", opts->no_figures, "Skip the PNG figures");
+  sim->add_flag("--print-config", opts->print_config,
+                "Print the full configuration and exit");
+  sim->callback([opts, &exit_code]() {
+    const Config cfg = load_config_with_method(opts->config_path, opts->method);
+    if (opts->print_config) {
+      fmt::print("{}", config_to_yaml(cfg));
+      exit_code = 0;
+      return;
+    }
+    TrialOptions t = opts->trial;
+    t.calf_radius_from_subject =
+        opts->config_path.empty() || !file_sets_calf_radius(opts->config_path);
+    t.out_dir = opts->out.empty()
+                    ? new_run_dir(std::filesystem::path("runs"),
+                                    fmt::format("{}-{}-{}-{}", t.scenario, t.subject, t.ground,
+                                                cfg.method == Method::kPaper ? "paper" : "improved"))
+                    : std::filesystem::path(opts->out);
+    t.figures = !opts->no_figures;
+    const TrialResult r = run_trial(cfg, t);
+    if (opts->json) {
+      fmt::print("{}", summary_json(r));
+    } else {
+      fmt::print("{}", summary_table(r));
+    }
+    if (t.figures) {
+      if (run_figures(t.out_dir, t.quiet) != 0)
+        fmt::print(stderr, "canefollow: warning: the figures could not be made (python3-matplotlib?)\n");
+    }
+    if (!opts->json) fmt::print("\n  output folder: {}\n", std::filesystem::absolute(t.out_dir).string());
+    exit_code = r.interrupted ? 130 : 0;
+  });
+}
+
+}  // namespace canefollow

@@ -1,0 +1,492 @@
+#include "sim_trial.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <thread>
+
+#include "canefollow/backends/serial_base.hpp"
+#include "canefollow/config/config_yaml.hpp"
+#include "canefollow/kinematics/mecanum.hpp"
+#include "canefollow/runtime/following_loop.hpp"
+#include "canefollow/sim/image_cameras.hpp"
+#include "canefollow/sim/sim_base.hpp"
+#include "canefollow/sim/world.hpp"
+#include "commands.hpp"
+#include "trial_output.hpp"
+
+#ifndef CANEFOLLOW_SOURCE_DIR
+#define CANEFOLLOW_SOURCE_DIR "."
+#endif
+
+namespace canefollow {
+
+namespace {
+
+using Clock_ = std::chrono::steady_clock;
+
+std::array<double, 3> arr(const Pose2& p) { return {p.x, p.y, p.theta}; }
+const std::array<double, 3> kNan3{std::nan(""), std::nan(""), std::nan("")};
+
+/// Simulated time: sleeping advances the world and the simulated base to the new time.
+class SimClock final : public Clock {
+ public:
+  explicit SimClock(sim::SimBase& base) : base_(base) {}
+  double now_s() const override { return t_s_; }
+  void sleep_until(double t_s) override {
+    if (t_s > t_s_) {
+      base_.advance_to(t_s);
+      t_s_ = t_s;
+    }
+  }
+
+ private:
+  sim::SimBase& base_;
+  double t_s_ = 0.0;
+};
+
+/// Real time for a trial whose wheels are driven over the serial link: the world moves by
+/// the wheel speeds the microcontroller reports, stepped at 500 Hz, and the loop is paced by
+/// the steady clock.
+class SerialPacedClock final : public Clock {
+ public:
+  SerialPacedClock(sim::SimWorld& world, SerialBase& base) : world_(world), base_(base) {}
+  double now_s() const override { return t_s_; }
+  void sleep_until(double t_s) override {
+    constexpr double kStepS = 0.002;
+    while (t_world_s_ + kStepS <= t_s + 1e-12) {
+      const BaseStatus st = base_.read(t_world_s_);
+      WheelSpeeds w{};
+      for (std::size_t i = 0; i < 4; ++i) w[i] = st.w_meas_radps[i];
+      world_.step(kStepS, w);
+      t_world_s_ += kStepS;
+    }
+    steady_.sleep_until(t_s);
+    t_s_ = t_s;
+  }
+
+ private:
+  sim::SimWorld& world_;
+  SerialBase& base_;
+  SteadyClock steady_;
+  double t_s_ = 0.0;
+  double t_world_s_ = 0.0;
+};
+
+/// The world's cameras, ending with the scenario.
+class TrialCameras final : public CameraSource {
+ public:
+  TrialCameras(sim::SimWorld& world, sim::ImageCameras* images, double duration_s)
+      : world_(world), images_(images), duration_s_(duration_s) {}
+  bool read(double t_s, std::vector<CameraFrame>& frames) override {
+    if (duration_s_ > 0.0 ? t_s > duration_s_ + 1e-9 : world_.done()) return false;
+    if (images_ != nullptr) {
+      images_->read(t_s, world_.scene_history(), frames);
+    } else {
+      world_.read_cameras(t_s, frames);
+    }
+    return true;
+  }
+
+ private:
+  sim::SimWorld& world_;
+  sim::ImageCameras* images_;
+  double duration_s_;
+};
+
+struct Accumulators {
+  ErrorAccumulator tracking, pointfoot, self;
+  void add(const Pose2& target, const sim::WorldTruth& tr, const Pose2& est) {
+    tracking.add(following_error(target, tr.body_pelvis));
+    pointfoot.add(following_error(target, tr.body_pointfoot));
+    self.add(following_error(target, est));
+  }
+  ErrorTriple stats() const { return {tracking.stats(), pointfoot.stats(), self.stats()}; }
+};
+
+/// Logs every tick, accumulates the summary's statistics (constant memory).
+class TrialObserver final : public TickObserver {
+ public:
+  TrialObserver(const Config& cfg, const sim::SimWorld& world, TrialWriter* writer, bool quiet,
+                double expected_duration_s)
+      : cfg_(cfg),
+        world_(world),
+        writer_(writer),
+        quiet_(quiet),
+        expected_duration_s_(expected_duration_s),
+        target_(cfg.target_body()),
+        segments_(world.path().segments().size()) {}
+
+  void on_tick(const TickRecord& rec) override {
+    const sim::WorldTruth& tr = world_.truth();
+    const FusionOutput& fu = *rec.fusion;
+    const TickCommand& cmd = *rec.command;
+    ++frames_;
+    const bool left_seen = fu.leg(Leg::kLeft).n_used > 0;
+    const bool right_seen = fu.leg(Leg::kRight).n_used > 0;
+    left_seen_ += left_seen ? 1 : 0;
+    right_seen_ += right_seen ? 1 : 0;
+
+    // Scored ticks: the person is on the path, from their first step to the end of the path
+    // (the paper's trials ran from A to D). The log's `scored` column marks them.
+    const sim::Scenario& sc = world_.scenario();
+    const bool walk = sc.kind == sim::ScenarioKind::kWalk;
+    const bool scored = tr.person_present && rec.t_s >= sc.start_delay_s &&
+                        (!walk || tr.distance_m < world_.path().length_m() - 1e-3);
+    if (scored) {
+      overall_.add(target_, tr, fu.P_hc_filtered);
+      if (tr.segment >= 0 && static_cast<std::size_t>(tr.segment) < segments_.size())
+        segments_[static_cast<std::size_t>(tr.segment)].add(target_, tr, fu.P_hc_filtered);
+      estimation_.add(tr.body_pointfoot.x - fu.P_hc_raw.x, tr.body_pointfoot.y - fu.P_hc_raw.y,
+                      wrap_angle(tr.body_pointfoot.theta - fu.P_hc_raw.theta));
+      if (!have_first_) {
+        first_distance_m_ = tr.distance_m;
+        t_first_s_ = rec.t_s;
+        have_first_ = true;
+      }
+      last_distance_m_ = tr.distance_m;
+      t_last_s_ = rec.t_s;
+    }
+
+    // Safety: the commanded body motion (what the limits bound) and the true motion.
+    const double speed = std::hypot(cmd.cmd_body.vx_mps, cmd.cmd_body.vy_mps);
+    max_speed_ = std::max(max_speed_, speed);
+    max_wz_ = std::max(max_wz_, std::abs(cmd.cmd_body.wz_radps));
+    if (have_prev_cmd_) {
+      const double dt = rec.t_s - t_prev_;
+      if (dt > 0.0) {
+        const double a = std::hypot(cmd.cmd_body.vx_mps - prev_cmd_.vx_mps,
+                                    cmd.cmd_body.vy_mps - prev_cmd_.vy_mps) / dt;
+        max_accel_ = std::max(max_accel_, a);
+      }
+    }
+    prev_cmd_ = cmd.cmd_body;
+    t_prev_ = rec.t_s;
+    have_prev_cmd_ = true;
+    max_true_speed_ = std::max(max_true_speed_, std::hypot(tr.twist_body.x(), tr.twist_body.y()));
+    if (cmd.has_event) {
+      events_.push_back({cmd.event.t_s, to_string(cmd.event.from), to_string(cmd.event.to),
+                         cmd.event.cause});
+    }
+    last_status_ = rec.status;
+
+    if (writer_ != nullptr) write_rows(rec, tr, scored);
+    if (!quiet_ && rec.t_s >= next_progress_s_) {
+      next_progress_s_ += 10.0;
+      fmt::print(stderr, "\r  t = {:6.1f} s of ~{:.0f} s, {:5.1f} m, state {:10s}", rec.t_s,
+                 expected_duration_s_, tr.distance_m, to_string(cmd.state));
+      std::fflush(stderr);
+    }
+  }
+
+  void fill(TrialResult& r) const {
+    r.overall = overall_.stats();
+    const auto& segs = world_.path().segments();
+    for (std::size_t i = 0; i < segs.size(); ++i)
+      r.segments.push_back({segs[i].name, segments_[i].stats()});
+    r.estimation = estimation_.stats();
+    r.frames = frames_;
+    r.left_leg_rate = frames_ > 0 ? static_cast<double>(left_seen_) / static_cast<double>(frames_) : 0.0;
+    r.right_leg_rate = frames_ > 0 ? static_cast<double>(right_seen_) / static_cast<double>(frames_) : 0.0;
+    r.distance_m = have_first_ ? last_distance_m_ - first_distance_m_ : 0.0;
+    r.mean_speed_mps = have_first_ && t_last_s_ > t_first_s_
+                           ? r.distance_m / (t_last_s_ - t_first_s_)
+                           : 0.0;
+    r.max_speed_mps = max_speed_;
+    r.max_accel_mps2 = max_accel_;
+    r.max_wz_radps = max_wz_;
+    r.max_true_speed_mps = max_true_speed_;
+    r.events = events_;
+    r.commands_sent = last_status_.commands_sent;
+    r.host_rx_errors = last_status_.host_rx_errors;
+    r.host_lost_frames = last_status_.host_lost_frames;
+    r.mcu_rx_errors = last_status_.rx_errors;
+  }
+
+  double last_t_s() const { return t_prev_; }
+
+ private:
+  void write_rows(const TickRecord& rec, const sim::WorldTruth& tr, bool scored) {
+    const FusionOutput& fu = *rec.fusion;
+    const TickCommand& cmd = *rec.command;
+    LogRow row;
+    row.t_s = rec.t_s;
+    if (tr.person_present) {
+      row.true_body = arr(tr.body_pelvis);
+      row.true_phc = arr(tr.body_pointfoot);
+      row.true_left = arr(tr.body_legs[0]);
+      row.true_right = arr(tr.body_legs[1]);
+      row.err = arr(following_error(target_, tr.body_pelvis));
+      row.person_world = arr(tr.X_world_pelvis);
+    } else {
+      row.true_body = row.true_phc = row.true_left = row.true_right = row.err = kNan3;
+      row.person_world = kNan3;
+    }
+    row.raw_left = arr(fu.leg(Leg::kLeft).z);
+    row.raw_right = arr(fu.leg(Leg::kRight).z);
+    row.raw_phc = arr(fu.P_hc_raw);
+    row.est_phc = arr(fu.P_hc_filtered);
+    row.target = arr(target_);
+    row.cmd_body = {cmd.cmd_body.vx_mps, cmd.cmd_body.vy_mps, cmd.cmd_body.wz_radps};
+    for (std::size_t i = 0; i < 4; ++i) {
+      row.cmd_w[i] = rec.wheel_command.w_radps[i];
+      row.meas_w[i] = rec.status.w_meas_radps[i];
+    }
+    row.force = {rec.status.force_n.x(), rec.status.force_n.y(), rec.status.force_n.z()};
+    row.left_tags = fu.leg(Leg::kLeft).n_used;
+    row.right_tags = fu.leg(Leg::kRight).n_used;
+    row.left_source = to_string(fu.leg(Leg::kLeft).source);
+    row.right_source = to_string(fu.leg(Leg::kRight).source);
+    row.safety_state = to_string(cmd.state);
+    row.robot_world = arr(tr.X_world_body);
+    row.person_vel_est = {fu.person_velocity.x(), fu.person_velocity.y(),
+                          fu.person_velocity.z()};
+    row.segment = tr.person_present ? tr.segment_name : "";
+    row.detections_total = rec.detections;
+    row.scored = scored;
+    writer_->write_log(row);
+
+    for (const DetectionRecord& d : fu.detections) {
+      DetectionRow dr;
+      dr.t_s = rec.t_estimate_s;
+      dr.camera = d.camera;
+      dr.tag_id = d.tag_id;
+      dr.leg = to_string(d.leg);
+      dr.used = d.used;
+      const Vec3 p = d.X_body_tag.translation();
+      const Eigen::Quaterniond q(d.X_body_tag.linear());
+      dr.p_body_tag = {p.x(), p.y(), p.z()};
+      dr.q_body_tag = {q.w(), q.x(), q.y(), q.z()};
+      dr.reproj_err_px = d.reproj_err_px;
+      dr.decision_margin = d.decision_margin;
+      dr.verdict = to_string(d.verdict);
+      writer_->write_detection(dr);
+    }
+    if (rec.t_s >= next_flush_s_) {
+      writer_->flush();
+      next_flush_s_ = rec.t_s + 1.0;
+    }
+  }
+
+  const Config& cfg_;
+  const sim::SimWorld& world_;
+  TrialWriter* writer_;
+  bool quiet_;
+  double expected_duration_s_;
+  Pose2 target_;
+  Accumulators overall_;
+  std::vector<Accumulators> segments_;
+  ErrorAccumulator estimation_;
+  long frames_ = 0, left_seen_ = 0, right_seen_ = 0;
+  bool have_first_ = false;
+  double first_distance_m_ = 0.0, last_distance_m_ = 0.0, t_first_s_ = 0.0, t_last_s_ = 0.0;
+  double max_speed_ = 0.0, max_accel_ = 0.0, max_wz_ = 0.0, max_true_speed_ = 0.0;
+  BodyTwist prev_cmd_{};
+  double t_prev_ = 0.0;
+  bool have_prev_cmd_ = false;
+  std::vector<SafetyEventRecord> events_;
+  BaseStatus last_status_;
+  double next_progress_s_ = 0.0;
+  double next_flush_s_ = 1.0;
+};
+
+sim::Ground parse_ground_option(const std::string& g) {
+  if (g == "asphalt") return sim::Ground::kAsphalt;
+  if (g == "brick") return sim::Ground::kBrick;
+  throw UsageError(fmt::format("--ground: '{}' is not a ground; allowed: asphalt, brick", g));
+}
+
+std::string stats_json(const ErrorStats& s) {
+  auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string("null"); };
+  return fmt::format(
+      "{{\"samples\": {}, \"x_mean_abs_m\": {}, \"y_mean_abs_m\": {}, \"theta_mean_abs_deg\": {}, "
+      "\"xy_mean_m\": {}, \"x_rms_m\": {}, \"y_rms_m\": {}, \"theta_rms_deg\": {}}}",
+      s.samples, num(s.x_mean_abs_m), num(s.y_mean_abs_m), num(s.theta_mean_abs_deg),
+      num(s.xy_mean_m), num(s.x_rms_m), num(s.y_rms_m), num(s.theta_rms_deg));
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += fmt::format("\\u{:04x}", static_cast<int>(c));
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::filesystem::path exe_dir() {
+  std::error_code ec;
+  auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path(".") : p.parent_path();
+}
+
+}  // namespace
+
+std::filesystem::path scenarios_dir() {
+  if (const char* env = std::getenv("CANEFOLLOW_SCENARIOS"); env != nullptr) return env;
+  const std::filesystem::path src = std::filesystem::path(CANEFOLLOW_SOURCE_DIR) / "scenarios";
+  if (std::filesystem::is_directory(src)) return src;
+  return exe_dir() / "scenarios";
+}
+
+std::filesystem::path tools_dir() {
+  const std::filesystem::path src = std::filesystem::path(CANEFOLLOW_SOURCE_DIR) / "tools";
+  if (std::filesystem::is_directory(src)) return src;
+  return exe_dir() / "tools";
+}
+
+TrialResult run_trial(const Config& cfg_in, const TrialOptions& opts) {
+  if (opts.sensing != "geometric" && opts.sensing != "image")
+    throw UsageError(fmt::format("--sensing: '{}' is not a sensing mode; allowed: geometric, image",
+                                 opts.sensing));
+  const bool serial = opts.base.rfind("serial:", 0) == 0;
+  if (opts.base != "sim" && !(serial && opts.base.size() > 7))
+    throw UsageError(fmt::format("--base: '{}' is not a base; allowed: sim, serial:PATH", opts.base));
+  if (opts.duration_s < 0.0 || !std::isfinite(opts.duration_s))
+    throw UsageError(fmt::format("--duration: {} must be a positive number of seconds", opts.duration_s));
+  const sim::Ground ground = parse_ground_option(opts.ground);
+  sim::Subject subject;
+  try {
+    subject = sim::subject_by_name(opts.subject);
+  } catch (const std::exception&) {
+    throw UsageError(fmt::format("--subject: '{}' is not a subject; allowed: P1, P2, P3, P4, P5, P6",
+                                 opts.subject));
+  }
+  sim::Scenario scenario = sim::load_scenario(opts.scenario, scenarios_dir().string());
+  if (opts.speed_mps > 0.0) {
+    scenario.speed.mode = sim::SpeedProfile::Mode::kConstant;
+    scenario.speed.constant_mps = opts.speed_mps;
+  }
+
+  Config cfg = cfg_in;
+  if (opts.calf_radius_from_subject) cfg.person.calf_radius_m = subject.calf_radius_m;
+  validate(cfg);
+
+  sim::SimWorld world(cfg, scenario, subject, ground, opts.seed);
+  FollowingLoop loop(cfg);
+
+  TrialResult r;
+  r.scenario = scenario.name;
+  r.subject = subject.name;
+  r.ground = opts.ground;
+  r.method = cfg.method == Method::kPaper ? "paper" : "improved";
+  r.sensing = opts.sensing;
+  r.seed = opts.seed;
+  r.out_dir = opts.out_dir;
+
+  std::unique_ptr<TrialWriter> writer;
+  if (!opts.out_dir.empty()) {
+    writer = std::make_unique<TrialWriter>(opts.out_dir);
+    writer->write_text("config.yaml", config_to_yaml(cfg));
+  }
+  const double expected_s = opts.duration_s > 0.0 ? opts.duration_s : world.duration_s();
+  TrialObserver observer(cfg, world, writer.get(), opts.quiet, expected_s);
+
+  std::unique_ptr<sim::ImageCameras> images;
+  if (opts.sensing == "image") images = std::make_unique<sim::ImageCameras>(cfg, world, opts.seed);
+  TrialCameras cameras(world, images.get(), opts.duration_s);
+
+  RunLimits limits;
+  limits.stop_flag = &g_stop_requested;
+  const auto wall0 = Clock_::now();
+  if (serial) {
+    Config scfg = cfg;
+    scfg.base.serial.port = opts.base.substr(7);
+    SerialBase base(scfg);
+    SerialPacedClock clock(world, base);
+    run_following(clock, cameras, base, loop, observer, limits);
+  } else {
+    sim::SimBase base(cfg, world, opts.seed);
+    SimClock clock(base);
+    run_following(clock, cameras, base, loop, observer, limits);
+  }
+  r.wall_s = std::chrono::duration<double>(Clock_::now() - wall0).count();
+  observer.fill(r);
+  r.duration_s = observer.last_t_s();
+  r.realtime_factor = r.wall_s > 0.0 ? r.duration_s / r.wall_s : 0.0;
+  r.interrupted = g_stop_requested != 0;
+  if (!opts.quiet) fmt::print(stderr, "\n");
+  if (writer) {
+    writer->close();
+    writer->write_text("summary.json", summary_json(r));
+  }
+  return r;
+}
+
+std::string summary_json(const TrialResult& r) {
+  auto triple = [](const ErrorTriple& e) {
+    return fmt::format("\"tracking\": {}, \"tracking_pointfoot\": {}, \"tracking_self\": {}",
+                       stats_json(e.tracking), stats_json(e.tracking_pointfoot),
+                       stats_json(e.tracking_self));
+  };
+  std::string segs;
+  for (const SegmentResult& s : r.segments) {
+    if (!segs.empty()) segs += ",\n    ";
+    segs += fmt::format("{{\"name\": {}, {}}}", json_string(s.name), triple(s.errors));
+  }
+  std::string events;
+  for (const SafetyEventRecord& e : r.events) {
+    if (!events.empty()) events += ", ";
+    events += fmt::format("{{\"t_s\": {:.4f}, \"from\": {}, \"to\": {}, \"cause\": {}}}", e.t_s,
+                          json_string(e.from), json_string(e.to), json_string(e.cause));
+  }
+  auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string("null"); };
+  return fmt::format(
+      "{{\"scenario\": {}, \"subject\": {}, \"ground\": {}, \"method\": {}, \"sensing\": {}, "
+      "\"seed\": {},\n \"duration_s\": {}, \"distance_m\": {}, \"mean_speed_mps\": {},\n"
+      " {},\n \"segments\": [{}],\n \"estimation\": {},\n"
+      " \"detection\": {{\"frames\": {}, \"left_leg_rate\": {}, \"right_leg_rate\": {}}},\n"
+      " \"safety\": {{\"max_speed_mps\": {}, \"max_accel_mps2\": {}, \"max_wz_radps\": {}, "
+      "\"max_true_speed_mps\": {}, \"events\": [{}]}},\n"
+      " \"link\": {{\"commands_sent\": {}, \"host_rx_errors\": {}, \"host_lost_frames\": {}, "
+      "\"mcu_rx_errors\": {}}},\n"
+      " \"timing\": {{\"wall_s\": {}, \"realtime_factor\": {}}}, \"interrupted\": {}}}\n",
+      json_string(r.scenario), json_string(r.subject), json_string(r.ground),
+      json_string(r.method), json_string(r.sensing), r.seed, num(r.duration_s),
+      num(r.distance_m), num(r.mean_speed_mps), triple(r.overall), segs,
+      stats_json(r.estimation), r.frames, num(r.left_leg_rate), num(r.right_leg_rate),
+      num(r.max_speed_mps), num(r.max_accel_mps2), num(r.max_wz_radps),
+      num(r.max_true_speed_mps), events, r.commands_sent, r.host_rx_errors,
+      r.host_lost_frames, r.mcu_rx_errors, num(r.wall_s), num(r.realtime_factor),
+      r.interrupted ? "true" : "false");
+}
+
+std::string summary_table(const TrialResult& r) {
+  std::string out = fmt::format(
+      "canefollow sim: {} / {} / {} / method {} / {} / seed {}\n"
+      "  {:.1f} s, {:.1f} m at {:.2f} m/s; legs detected on {:.1f} % (left) and {:.1f} % (right) "
+      "of {} ticks\n\n",
+      r.scenario, r.subject, r.ground, r.method, r.sensing, r.seed, r.duration_s, r.distance_m,
+      r.mean_speed_mps, 100.0 * r.left_leg_rate, 100.0 * r.right_leg_rate, r.frames);
+  out += fmt::format("  {:<22s} {:>9s} {:>9s} {:>11s} {:>10s}\n", "error (mean abs)", "x (cm)",
+                     "y (cm)", "theta (deg)", "|xy| (cm)");
+  auto line = [&](const std::string& name, const ErrorStats& s) {
+    out += fmt::format("  {:<22s} {:9.2f} {:9.2f} {:11.2f} {:10.2f}\n", name, 100 * s.x_mean_abs_m,
+                       100 * s.y_mean_abs_m, s.theta_mean_abs_deg, 100 * s.xy_mean_m);
+  };
+  line("tracking (true body)", r.overall.tracking);
+  line("tracking_pointfoot", r.overall.tracking_pointfoot);
+  line("tracking_self", r.overall.tracking_self);
+  line("estimation (raw P_hc)", r.estimation);
+  for (const SegmentResult& s : r.segments) line("  segment " + s.name, s.errors.tracking);
+  out += fmt::format(
+      "\n  paper, outdoors (tracking_self): x < 4.1 cm, y < 4.4 cm, theta < 12.9 deg\n"
+      "  max commanded speed {:.2f} m/s, accel {:.2f} m/s^2; {} safety events; "
+      "{:.1f}x real time ({:.2f} s wall)\n",
+      r.max_speed_mps, r.max_accel_mps2, r.events.size(), r.realtime_factor, r.wall_s);
+  for (const SafetyEventRecord& e : r.events)
+    out += fmt::format("    t = {:7.2f} s  {} -> {}  ({})\n", e.t_s, e.from, e.to, e.cause);
+  return out;
+}
+
+}  // namespace canefollow

@@ -1,0 +1,81 @@
+#pragma once
+// One simulated trial, end to end (spec/simulation.md, spec/interfaces.md): the world, the
+// base backend (simulated, or a microcontroller over the serial link), the camera source
+// (geometric or rendered images), the one following loop, the output folder and its summary.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "canefollow/config/config.hpp"
+#include "canefollow/metrics/error_stats.hpp"
+
+namespace canefollow {
+
+struct TrialOptions {
+  std::string scenario = "paper-path";
+  std::string subject = "P1";
+  std::string ground = "asphalt";
+  std::string sensing = "geometric";  // geometric | image
+  std::uint64_t seed = 1;
+  double duration_s = 0.0;            // 0: the scenario's own
+  std::string base = "sim";           // sim | serial:PATH
+  std::filesystem::path out_dir;      // empty: no output folder (experiments)
+  bool quiet = false;
+  bool figures = true;
+  bool calf_radius_from_subject = true;
+  double speed_mps = 0.0;             // > 0: walk at this constant speed (Experiment 2)  // person.calf_radius_m := the subject's true radius
+};
+
+struct ErrorTriple {
+  ErrorStats tracking, tracking_pointfoot, tracking_self;
+};
+
+struct SegmentResult {
+  std::string name;
+  ErrorTriple errors;
+};
+
+struct SafetyEventRecord {
+  double t_s = 0.0;
+  std::string from, to, cause;
+};
+
+struct TrialResult {
+  std::string scenario, subject, ground, method, sensing;
+  std::uint64_t seed = 0;
+  double duration_s = 0.0;
+  double distance_m = 0.0;
+  double mean_speed_mps = 0.0;
+  ErrorTriple overall;
+  std::vector<SegmentResult> segments;
+  ErrorStats estimation;
+  long frames = 0;
+  double left_leg_rate = 0.0, right_leg_rate = 0.0;
+  double max_speed_mps = 0.0, max_accel_mps2 = 0.0, max_wz_radps = 0.0;
+  double max_true_speed_mps = 0.0;
+  std::vector<SafetyEventRecord> events;
+  double wall_s = 0.0;
+  double realtime_factor = 0.0;
+  // Link health (serial base).
+  std::uint64_t commands_sent = 0;
+  std::uint32_t host_rx_errors = 0, host_lost_frames = 0, mcu_rx_errors = 0;
+  bool interrupted = false;
+  std::filesystem::path out_dir;
+};
+
+/// Runs one trial. Throws UsageError / ConfigError / ScenarioError for bad input (before
+/// anything runs) and std::runtime_error for a failure while running (outputs are closed and
+/// kept in either case).
+TrialResult run_trial(const Config& cfg, const TrialOptions& opts);
+
+/// summary.json of spec/interfaces.md.
+std::string summary_json(const TrialResult& r);
+/// The short table printed after a trial.
+std::string summary_table(const TrialResult& r);
+
+/// Where the built-in scenarios and tools live (the source tree, or next to the program).
+std::filesystem::path scenarios_dir();
+std::filesystem::path tools_dir();
+
+}  // namespace canefollow

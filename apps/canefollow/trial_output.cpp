@@ -1,0 +1,130 @@
+#include "trial_output.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <ctime>
+#include <fstream>
+#include <stdexcept>
+
+namespace canefollow {
+
+namespace {
+
+// Round-trip precision for doubles (spec/interfaces.md: "%.9g" or better).
+constexpr const char* kNum = "%.9g";
+
+void put(std::FILE* f, double v) {
+  std::fputc(',', f);
+  std::fprintf(f, kNum, v);
+}
+
+template <std::size_t N>
+void put(std::FILE* f, const std::array<double, N>& a) {
+  for (double v : a) put(f, v);
+}
+
+std::FILE* open_or_throw(const std::filesystem::path& p) {
+  std::FILE* f = std::fopen(p.c_str(), "w");
+  if (f == nullptr) throw std::runtime_error(fmt::format("cannot write {}", p.string()));
+  return f;
+}
+
+}  // namespace
+
+TrialWriter::TrialWriter(const std::filesystem::path& dir) : dir_(dir) {
+  std::filesystem::create_directories(dir_);
+  log_ = open_or_throw(dir_ / "log.csv");
+  detections_ = open_or_throw(dir_ / "detections.csv");
+  std::fputs(
+      "t_s,true_body_x_m,true_body_y_m,true_body_theta_rad,true_phc_x_m,true_phc_y_m,"
+      "true_phc_theta_rad,true_left_x_m,true_left_y_m,true_left_theta_rad,true_right_x_m,"
+      "true_right_y_m,true_right_theta_rad,raw_left_x_m,raw_left_y_m,raw_left_theta_rad,"
+      "raw_right_x_m,raw_right_y_m,raw_right_theta_rad,raw_phc_x_m,raw_phc_y_m,"
+      "raw_phc_theta_rad,est_phc_x_m,est_phc_y_m,est_phc_theta_rad,target_x_m,target_y_m,"
+      "target_theta_rad,err_x_m,err_y_m,err_theta_rad,cmd_vx_mps,cmd_vy_mps,cmd_wz_radps,"
+      "cmd_w1_radps,cmd_w2_radps,cmd_w3_radps,cmd_w4_radps,meas_w1_radps,meas_w2_radps,"
+      "meas_w3_radps,meas_w4_radps,force_x_n,force_y_n,force_z_n,left_tags,right_tags,"
+      "left_source,right_source,safety_state,robot_world_x_m,robot_world_y_m,"
+      "robot_world_theta_rad,person_world_x_m,person_world_y_m,person_world_theta_rad,"
+      "person_vel_est_x_mps,person_vel_est_y_mps,person_vel_est_wz_radps,segment,"
+      "detections_total,scored\n",
+      log_);
+  std::fputs(
+      "t_s,camera,tag_id,leg,used,p_body_tag_x_m,p_body_tag_y_m,p_body_tag_z_m,q_body_tag_w,"
+      "q_body_tag_x,q_body_tag_y,q_body_tag_z,reproj_err_px,decision_margin,verdict\n",
+      detections_);
+}
+
+TrialWriter::~TrialWriter() { close(); }
+
+void TrialWriter::write_log(const LogRow& r) {
+  std::fprintf(log_, kNum, r.t_s);
+  put(log_, r.true_body);
+  put(log_, r.true_phc);
+  put(log_, r.true_left);
+  put(log_, r.true_right);
+  put(log_, r.raw_left);
+  put(log_, r.raw_right);
+  put(log_, r.raw_phc);
+  put(log_, r.est_phc);
+  put(log_, r.target);
+  put(log_, r.err);
+  put(log_, r.cmd_body);
+  put(log_, r.cmd_w);
+  put(log_, r.meas_w);
+  put(log_, r.force);
+  std::fprintf(log_, ",%d,%d,%s,%s,%s", r.left_tags, r.right_tags, r.left_source,
+               r.right_source, r.safety_state);
+  put(log_, r.robot_world);
+  put(log_, r.person_world);
+  put(log_, r.person_vel_est);
+  std::fprintf(log_, ",%s,%d,%d\n", r.segment, r.detections_total, r.scored ? 1 : 0);
+}
+
+void TrialWriter::write_detection(const DetectionRow& r) {
+  std::fprintf(detections_, kNum, r.t_s);
+  std::fprintf(detections_, ",%d,%d,%s,%d", r.camera, r.tag_id, r.leg, r.used ? 1 : 0);
+  put(detections_, r.p_body_tag);
+  put(detections_, r.q_body_tag);
+  put(detections_, r.reproj_err_px);
+  put(detections_, r.decision_margin);
+  std::fprintf(detections_, ",%s\n", r.verdict);
+}
+
+void TrialWriter::write_text(const std::string& name, const std::string& text) const {
+  const auto path = dir_ / name;
+  const auto tmp = dir_ / (name + ".tmp");
+  {
+    std::ofstream out(tmp);
+    out << text;
+    if (!out) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+void TrialWriter::flush() {
+  if (log_ != nullptr) std::fflush(log_);
+  if (detections_ != nullptr) std::fflush(detections_);
+}
+
+void TrialWriter::close() {
+  if (log_ != nullptr) std::fclose(log_);
+  if (detections_ != nullptr) std::fclose(detections_);
+  log_ = detections_ = nullptr;
+}
+
+std::filesystem::path new_run_dir(const std::filesystem::path& root, const std::string& stem) {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+  for (int k = 0;; ++k) {
+    auto p = root / (k == 0 ? fmt::format("{}-{}", stamp, stem)
+                            : fmt::format("{}-{}-{}", stamp, stem, k));
+    if (!std::filesystem::exists(p)) return p;
+  }
+}
+
+}  // namespace canefollow

@@ -1,0 +1,76 @@
+#pragma once
+// The output folder of a trial (spec/interfaces.md): log.csv and detections.csv streamed to
+// disk tick by tick (memory stays flat), summary.json and config.yaml. Files are flushed as
+// the trial goes, so a run that stops early (an error, Ctrl-C) keeps what it measured.
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+namespace canefollow {
+
+/// One row of log.csv: every column of spec/interfaces.md plus a few extra ones. Values that
+/// do not exist at a tick are NaN (written `nan`).
+struct LogRow {
+  double t_s = 0.0;
+  std::array<double, 3> true_body{}, true_phc{}, true_left{}, true_right{};
+  std::array<double, 3> raw_left{}, raw_right{}, raw_phc{}, est_phc{};
+  std::array<double, 3> target{}, err{};
+  std::array<double, 3> cmd_body{};
+  std::array<double, 4> cmd_w{}, meas_w{};
+  std::array<double, 3> force{};
+  int left_tags = 0, right_tags = 0;
+  const char* left_source = "lost";
+  const char* right_source = "lost";
+  const char* safety_state = "idle";
+  // Extras.
+  std::array<double, 3> robot_world{};       // ground-truth robot pose in the world
+  std::array<double, 3> person_world{};      // ground-truth pelvis pose in the world
+  std::array<double, 3> person_vel_est{};    // estimated person velocity in the body frame
+  const char* segment = "";
+  int detections_total = 0;
+  bool scored = false;  // counted in summary.json's statistics
+};
+
+/// One row of detections.csv.
+struct DetectionRow {
+  double t_s = 0.0;
+  int camera = 0;
+  int tag_id = 0;
+  const char* leg = "none";
+  bool used = false;
+  std::array<double, 3> p_body_tag{};
+  std::array<double, 4> q_body_tag{};  // w, x, y, z
+  double reproj_err_px = 0.0;
+  double decision_margin = 0.0;
+  const char* verdict = "used";  // why it was (not) used
+};
+
+/// Streams CSV files into a folder; every method is cheap and does not allocate per row.
+class TrialWriter {
+ public:
+  explicit TrialWriter(const std::filesystem::path& dir);
+  ~TrialWriter();
+  TrialWriter(const TrialWriter&) = delete;
+  TrialWriter& operator=(const TrialWriter&) = delete;
+
+  void write_log(const LogRow& row);
+  void write_detection(const DetectionRow& row);
+  /// Writes a whole text file into the folder (config.yaml, summary.json).
+  void write_text(const std::string& name, const std::string& text) const;
+  /// Flushes both CSV files (called every second of trial time and on close).
+  void flush();
+  void close();
+  const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+  std::FILE* log_ = nullptr;
+  std::FILE* detections_ = nullptr;
+};
+
+/// A new folder under `root` named from the trial (scenario, subject, method, time); never
+/// reuses an existing folder.
+std::filesystem::path new_run_dir(const std::filesystem::path& root, const std::string& stem);
+
+}  // namespace canefollow

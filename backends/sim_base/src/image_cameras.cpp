@@ -1,0 +1,101 @@
+#include "canefollow/sim/image_cameras.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace canefollow::sim {
+
+namespace {
+// Trousers over the calf: the occluding silhouette is a little wider than the calf and
+// darker than the background on average (an estimate; clothes vary).
+constexpr double kTrouserExtraRadiusM = 0.01;
+constexpr std::uint8_t kTrouserGray = 70;
+// Sensor noise of a small 640x480 global-shutter sensor at indoor/outdoor exposure: about
+// 2 grey levels rms (estimate from typical USB camera noise).
+constexpr double kImageNoiseSigma = 2.0;
+}  // namespace
+
+ImageCameras::ImageCameras(const Config& cfg, const SimWorld& world, std::uint64_t seed)
+    : cfg_(cfg), world_(world), rng_(static_cast<std::mt19937::result_type>(seed * 7919u + 17u)) {
+  params_ = SimParameters{}.cameras;
+  for (const CameraConfig& c : cfg.cameras) {
+    renderers_.emplace_back(c, cfg.tags.family);
+    X_body_cam_.push_back(c.X_body_cam());
+    lighting_.push_back(1.0);
+  }
+}
+
+bool ImageCameras::camera_failed(int camera, double t_s) const {
+  for (const Event& e : world_.scenario().events)
+    if (e.type == EventType::kCameraFail && e.camera == camera && e.active(t_s)) return true;
+  return false;
+}
+
+bool ImageCameras::tag_hidden(int tag_id, int leg, double t_s) const {
+  for (const Event& e : world_.scenario().events) {
+    if (e.type != EventType::kHideTags || !e.active(t_s)) continue;
+    if (std::find(e.tag_ids.begin(), e.tag_ids.end(), tag_id) != e.tag_ids.end()) return true;
+    if (e.leg == LegSelect::kBoth) return true;
+    if (e.leg == LegSelect::kLeft && leg == 0) return true;
+    if (e.leg == LegSelect::kRight && leg == 1) return true;
+  }
+  return false;
+}
+
+void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<CameraFrame>& frames) {
+  frames.clear();
+  if (history.empty()) return;
+  std::uniform_real_distribution<double> jitter(-params_.latency_jitter_s, params_.latency_jitter_s);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  std::normal_distribution<double> drift(0.0, 0.004);
+  const double t_capture_s = t_s - params_.latency_s + jitter(rng_);
+  const SceneSnapshot& scene = history.at_or_before(t_capture_s);
+  const SceneSnapshot& earlier = history.before(scene);
+  tags_.clear();
+  for (int k = 0; k < scene.n_tags; ++k) {
+    const SceneTag& st = scene.tags[static_cast<std::size_t>(k)];
+    if (tag_hidden(st.id, st.leg, scene.t_s)) continue;
+    tags_.push_back({st.X_world_tag, st.id, cfg_.tags.size_m});
+  }
+  cylinders_.clear();
+  for (int k = 0; k < scene.n_calves; ++k) {
+    const SceneCalf& c = scene.calves[static_cast<std::size_t>(k)];
+    cylinders_.push_back({c.p_world_a, c.p_world_b, c.radius_m + kTrouserExtraRadiusM, kTrouserGray});
+  }
+  for (std::size_t i = 0; i < renderers_.size(); ++i) {
+    lighting_[i] = std::clamp(lighting_[i] + drift(rng_), 0.7, 1.2);
+    if (camera_failed(static_cast<int>(i), scene.t_s)) continue;
+    if (u01(rng_) < params_.drop_rate) continue;
+    const Pose3 X_world_cam = scene.X_world_body * X_body_cam_[i];
+    const Pose3 X_cam_world = X_world_cam.inverse();
+    // Motion blur: how far the image of the scene centre (the person) moves during the
+    // exposure, from the camera's motion between two snapshots.
+    RenderSettings settings;
+    settings.lighting_gain = lighting_[i];
+    settings.noise_sigma = kImageNoiseSigma;
+    double blur_px = 0.0, blur_angle = 0.0;
+    if (!tags_.empty() && scene.t_s > earlier.t_s) {
+      const Pose3 X_cam_world_prev = (earlier.X_world_body * X_body_cam_[i]).inverse();
+      const Vec3 p_world = tags_.front().X_world_tag.translation();
+      const Vec3 a = X_cam_world * p_world;
+      const Vec3 b = X_cam_world_prev * p_world;
+      const CameraConfig& cam = cfg_.cameras[i];
+      if (a.z() > 0.05 && b.z() > 0.05) {
+        const Vec2 du(cam.fx * (a.x() / a.z() - b.x() / b.z()), cam.fy * (a.y() / a.z() - b.y() / b.z()));
+        const double px_per_s = du.norm() / (scene.t_s - earlier.t_s);
+        blur_px = px_per_s * params_.exposure_s;
+        blur_angle = std::atan2(du.y(), du.x());
+      }
+    }
+    settings.motion_blur_px = blur_px;
+    settings.motion_blur_angle_rad = blur_angle;
+    CameraFrame frame;
+    frame.camera = static_cast<int>(i);
+    frame.t_capture_s = scene.t_s;
+    frame.has_image = true;
+    frame.image = renderers_[i].render(X_cam_world, tags_, cylinders_, settings, rng_);
+    frames.push_back(std::move(frame));
+  }
+}
+
+}  // namespace canefollow::sim

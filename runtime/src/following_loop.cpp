@@ -1,0 +1,114 @@
+#include "canefollow/runtime/following_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "canefollow/perception/pose.hpp"
+
+namespace canefollow {
+
+FollowingLoop::FollowingLoop(const Config& cfg) : cfg_(cfg), fusion_(cfg), pipeline_(cfg) {
+  detections_.reserve(64);
+  poses_.reserve(64);
+}
+
+const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> frames,
+                                      const BaseStatus& status, bool operator_estop) {
+  // Perception: detections in raw pixels from every frame (running the detector on images).
+  detections_.clear();
+  double newest_capture_s = -1.0;
+  for (const CameraFrame& frame : frames) {
+    newest_capture_s = std::max(newest_capture_s, frame.t_capture_s);
+    if (frame.has_image) {
+      if (!detector_) detector_ = std::make_unique<Detector>(cfg_.tags.family, cfg_.detector);
+      for (TagDetection d : detector_->detect(frame.image, frame.camera)) {
+        d.camera = frame.camera;
+        detections_.push_back(d);
+      }
+    } else {
+      detections_.insert(detections_.end(), frame.detections.begin(), frame.detections.end());
+    }
+  }
+  poses_.clear();
+  for (const TagDetection& d : detections_) {
+    if (d.camera < 0 || d.camera >= static_cast<int>(cfg_.cameras.size())) continue;
+    poses_.push_back(solve_tag_pose(d, cfg_.cameras[static_cast<std::size_t>(d.camera)],
+                                    cfg_.tags.size_m));
+  }
+
+  // Fusion runs at the capture time of the frames (the estimator's timestamps are those of
+  // the world it saw); without frames this tick, at the tick time minus the last latency.
+  if (newest_capture_s >= 0.0) {
+    latency_estimate_s_ = std::max(0.0, t_s - newest_capture_s);
+    last_capture_s_ = newest_capture_s;
+  }
+  double t_estimate_s = newest_capture_s >= 0.0 ? newest_capture_s : t_s - latency_estimate_s_;
+  t_estimate_s = std::max(t_estimate_s, last_capture_s_);
+  const FusionOutput& fused = fusion_.update(t_estimate_s, poses_);
+
+  // Control: estimate to wheel command (no allocation, no exceptions from here on).
+  ControlInputs in;
+  in.est_phc = fused.P_hc_filtered;
+  in.phc_rate_body = {fused.person_velocity.x(), fused.person_velocity.y(),
+                      fused.person_velocity.z()};
+  in.left_seen = fused.leg(Leg::kLeft).n_used > 0;
+  in.right_seen = fused.leg(Leg::kRight).n_used > 0;
+  in.operator_estop = operator_estop;
+  in.base.valid = status.valid;
+  in.base.link_ok = status.link_ok;
+  in.base.estop_active = status.estop_active;
+  in.base.remote_stop = status.remote_stop;
+  in.base.motor_fault = status.motor_fault;
+  for (std::size_t i = 0; i < 4; ++i) in.base.w_meas_radps[i] = status.w_meas_radps[i];
+  in.base.force_x_n = status.force_n.x();
+  in.base.force_y_n = status.force_n.y();
+  in.base.force_z_n = status.force_n.z();
+  const double dt_s = started_ ? std::clamp(t_s - t_prev_s_, 1e-4, 0.1) : cfg_.dt_s();
+  started_ = true;
+  t_prev_s_ = t_s;
+  command_ = pipeline_.step(t_s, dt_s, in);
+
+  record_.t_s = t_s;
+  record_.t_estimate_s = t_estimate_s;
+  record_.frames = static_cast<int>(frames.size());
+  record_.detections = static_cast<int>(detections_.size());
+  record_.fusion = &fused;
+  record_.command = &command_;
+  record_.status = status;
+  WheelCommand& wc = record_.wheel_command;
+  for (std::size_t i = 0; i < 4; ++i) wc.w_radps[i] = command_.w_radps[i];
+  wc.enable = command_.enable;
+  wc.estop = command_.estop;
+  wc.timeout_ms = static_cast<std::uint16_t>(cfg_.base.command_timeout_ms);
+  return record_;
+}
+
+long run_following(Clock& clock, CameraSource& cameras, BaseBackend& base, FollowingLoop& loop,
+                   TickObserver& observer, const RunLimits& limits) {
+  const double dt_s = loop.config().dt_s();
+  std::vector<CameraFrame> frames;
+  frames.reserve(8);
+  long ticks = 0;
+  const double t0_s = clock.now_s();
+  for (;;) {
+    const double t_s = t0_s + static_cast<double>(ticks) * dt_s;
+    if (limits.duration_s > 0.0 && t_s - t0_s > limits.duration_s + 1e-9) break;
+    if (limits.stop_flag != nullptr && *limits.stop_flag != 0) break;
+    clock.sleep_until(t_s);
+    if (!cameras.read(t_s, frames)) break;
+    const BaseStatus status = base.read(t_s);
+    const bool estop = limits.estop_flag != nullptr && *limits.estop_flag;
+    const TickRecord& record = loop.tick(t_s, frames, status, estop);
+    base.write(t_s, record.wheel_command);
+    observer.on_tick(record);
+    ++ticks;
+  }
+  // Leave the wheels braked: enable cleared (the MCU holds them at zero).
+  WheelCommand stop;
+  stop.enable = false;
+  stop.timeout_ms = static_cast<std::uint16_t>(loop.config().base.command_timeout_ms);
+  base.write(clock.now_s(), stop);
+  return ticks;
+}
+
+}  // namespace canefollow
