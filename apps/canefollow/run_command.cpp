@@ -78,7 +78,7 @@ class RunObserver final : public TickObserver {
     row.raw_left = {fu.leg(Leg::kLeft).z.x, fu.leg(Leg::kLeft).z.y, fu.leg(Leg::kLeft).z.theta};
     row.raw_right = {fu.leg(Leg::kRight).z.x, fu.leg(Leg::kRight).z.y, fu.leg(Leg::kRight).z.theta};
     row.raw_phc = {fu.P_hc_raw.x, fu.P_hc_raw.y, fu.P_hc_raw.theta};
-    row.est_phc = {fu.P_hc_filtered.x, fu.P_hc_filtered.y, fu.P_hc_filtered.theta};
+    row.est_phc = {rec.est_phc.x, rec.est_phc.y, rec.est_phc.theta};
     row.target = {target_.x, target_.y, target_.theta};
     row.cmd_body = {cmd.cmd_body.vx_mps, cmd.cmd_body.vy_mps, cmd.cmd_body.wz_radps};
     for (std::size_t i = 0; i < 4; ++i) {
@@ -91,7 +91,8 @@ class RunObserver final : public TickObserver {
     row.left_source = to_string(fu.leg(Leg::kLeft).source);
     row.right_source = to_string(fu.leg(Leg::kRight).source);
     row.safety_state = to_string(cmd.state);
-    row.person_vel_est = {fu.person_velocity.x(), fu.person_velocity.y(), fu.person_velocity.z()};
+    row.person_vel_est = {rec.est_rate_body.x(), rec.est_rate_body.y(), rec.est_rate_body.z()};
+    row.odom = {rec.X_odom_body.x, rec.X_odom_body.y, rec.X_odom_body.theta};
     row.detections_total = rec.detections;
     writer_.write_log(row);
     if (cmd.has_event && !quiet_)

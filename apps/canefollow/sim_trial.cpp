@@ -138,9 +138,9 @@ class TrialObserver final : public TickObserver {
     const bool scored = tr.person_present && rec.t_s >= sc.start_delay_s &&
                         (!walk || tr.distance_m < world_.path().length_m() - 1e-3);
     if (scored) {
-      overall_.add(target_, tr, fu.P_hc_filtered);
+      overall_.add(target_, tr, rec.est_phc);
       if (tr.segment >= 0 && static_cast<std::size_t>(tr.segment) < segments_.size())
-        segments_[static_cast<std::size_t>(tr.segment)].add(target_, tr, fu.P_hc_filtered);
+        segments_[static_cast<std::size_t>(tr.segment)].add(target_, tr, rec.est_phc);
       estimation_.add(tr.body_pointfoot.x - fu.P_hc_raw.x, tr.body_pointfoot.y - fu.P_hc_raw.y,
                       wrap_angle(tr.body_pointfoot.theta - fu.P_hc_raw.theta));
       if (!have_first_) {
@@ -229,7 +229,7 @@ class TrialObserver final : public TickObserver {
     row.raw_left = arr(fu.leg(Leg::kLeft).z);
     row.raw_right = arr(fu.leg(Leg::kRight).z);
     row.raw_phc = arr(fu.P_hc_raw);
-    row.est_phc = arr(fu.P_hc_filtered);
+    row.est_phc = arr(rec.est_phc);
     row.target = arr(target_);
     row.cmd_body = {cmd.cmd_body.vx_mps, cmd.cmd_body.vy_mps, cmd.cmd_body.wz_radps};
     for (std::size_t i = 0; i < 4; ++i) {
@@ -243,8 +243,8 @@ class TrialObserver final : public TickObserver {
     row.right_source = to_string(fu.leg(Leg::kRight).source);
     row.safety_state = to_string(cmd.state);
     row.robot_world = arr(tr.X_world_body);
-    row.person_vel_est = {fu.person_velocity.x(), fu.person_velocity.y(),
-                          fu.person_velocity.z()};
+    row.person_vel_est = {rec.est_rate_body.x(), rec.est_rate_body.y(), rec.est_rate_body.z()};
+    row.odom = arr(rec.X_odom_body);
     row.segment = tr.person_present ? tr.segment_name : "";
     row.detections_total = rec.detections;
     row.scored = scored;

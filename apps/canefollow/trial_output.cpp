@@ -47,7 +47,8 @@ TrialWriter::TrialWriter(const std::filesystem::path& dir) : dir_(dir) {
       "meas_w3_radps,meas_w4_radps,force_x_n,force_y_n,force_z_n,left_tags,right_tags,"
       "left_source,right_source,safety_state,robot_world_x_m,robot_world_y_m,"
       "robot_world_theta_rad,person_world_x_m,person_world_y_m,person_world_theta_rad,"
-      "person_vel_est_x_mps,person_vel_est_y_mps,person_vel_est_wz_radps,segment,"
+      "person_vel_est_x_mps,person_vel_est_y_mps,person_vel_est_wz_radps,odom_x_m,odom_y_m,"
+      "odom_theta_rad,segment,"
       "detections_total,scored\n",
       log_);
   std::fputs(
@@ -79,6 +80,7 @@ void TrialWriter::write_log(const LogRow& r) {
   put(log_, r.robot_world);
   put(log_, r.person_world);
   put(log_, r.person_vel_est);
+  put(log_, r.odom);
   std::fprintf(log_, ",%s,%d,%d\n", r.segment, r.detections_total, r.scored ? 1 : 0);
 }
 

@@ -27,6 +27,7 @@ struct LogRow {
   std::array<double, 3> robot_world{};       // ground-truth robot pose in the world
   std::array<double, 3> person_world{};      // ground-truth pelvis pose in the world
   std::array<double, 3> person_vel_est{};    // estimated person velocity in the body frame
+  std::array<double, 3> odom{};              // wheel odometry X_odom_body
   const char* segment = "";
   int detections_total = 0;
   bool scored = false;  // counted in summary.json's statistics

@@ -7,7 +7,13 @@
 
 namespace canefollow {
 
-FollowingLoop::FollowingLoop(const Config& cfg) : cfg_(cfg), fusion_(cfg), pipeline_(cfg) {
+FollowingLoop::FollowingLoop(const Config& cfg)
+    : cfg_(cfg),
+      fusion_(cfg),
+      pipeline_(cfg),
+      use_tracker_(resolve(cfg.fusion.odom_tracker, cfg.method)),
+      tracker_(cfg.fusion.tracker, resolve(cfg.fusion.heading_from_walking, cfg.method)),
+      kinematics_(cfg.base) {
   detections_.reserve(64);
   poses_.reserve(64);
 }
@@ -46,11 +52,41 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   t_estimate_s = std::max(t_estimate_s, last_capture_s_);
   const FusionOutput& fused = fusion_.update(t_estimate_s, poses_);
 
+  // Wheel odometry from the measured wheel speeds (eq. 12's least-squares inverse).
+  WheelSpeeds w_meas{};
+  for (std::size_t i = 0; i < 4; ++i) w_meas[i] = status.w_meas_radps[i];
+  const BodyTwist twist_meas = status.valid ? kinematics_.forward(w_meas) : BodyTwist{};
+  odometry_.integrate(t_s, twist_meas);
+
+  // The estimate the controller acts on: the low-passed P_hc in the body frame (paper), or the
+  // person tracker in the odom frame, fed at the frames' capture time and predicted to now.
+  Pose2 est = fused.P_hc_filtered;
+  Vec3 rate(fused.person_velocity.x(), fused.person_velocity.y(), fused.person_velocity.z());
+  if (use_tracker_) {
+    if (newest_capture_s >= 0.0 && is_finite(fused.P_hc_raw) &&
+        (fused.leg(Leg::kLeft).n_used > 0 || fused.leg(Leg::kRight).n_used > 0)) {
+      tracker_.update(t_estimate_s, compose(odometry_.pose_at(t_estimate_s), fused.P_hc_raw));
+    }
+    const double nan = std::nan("");
+    est = {nan, nan, nan};
+    rate = Vec3(nan, nan, nan);
+    if (tracker_.valid()) {
+      const Pose2 X_body_odom = inverse(odometry_.pose());
+      est = compose(X_body_odom, tracker_.pose_at(t_s));
+      // The person's ground velocity in the body frame, minus the robot's own motion: the
+      // apparent rate d/dt p = u - v - wz x p the controller expects.
+      const Vec2 u = rotation_z(X_body_odom.theta).topLeftCorner<2, 2>() * tracker_.velocity();
+      rate = Vec3(u.x() - twist_meas.vx_mps + twist_meas.wz_radps * est.y,
+                  u.y() - twist_meas.vy_mps - twist_meas.wz_radps * est.x,
+                  tracker_.heading_rate_radps() - twist_meas.wz_radps);
+    }
+  }
+
   // Control: estimate to wheel command (no allocation, no exceptions from here on).
   ControlInputs in;
-  in.est_phc = fused.P_hc_filtered;
-  in.phc_rate_body = {fused.person_velocity.x(), fused.person_velocity.y(),
-                      fused.person_velocity.z()};
+  in.est_phc = est;
+  in.phc_rate_body = {rate.x(), rate.y(), rate.z()};
+  in.robot_twist_meas = twist_meas;
   in.left_seen = fused.leg(Leg::kLeft).n_used > 0;
   in.right_seen = fused.leg(Leg::kRight).n_used > 0;
   in.operator_estop = operator_estop;
@@ -73,6 +109,9 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   record_.frames = static_cast<int>(frames.size());
   record_.detections = static_cast<int>(detections_.size());
   record_.fusion = &fused;
+  record_.est_phc = est;
+  record_.est_rate_body = rate;
+  record_.X_odom_body = odometry_.pose();
   record_.command = &command_;
   record_.status = status;
   WheelCommand& wc = record_.wheel_command;

@@ -15,6 +15,8 @@
 #include "canefollow/config/config.hpp"
 #include "canefollow/control/command_pipeline.hpp"
 #include "canefollow/fusion/leg_fusion.hpp"
+#include "canefollow/fusion/person_tracker.hpp"
+#include "canefollow/kinematics/odometry.hpp"
 #include "canefollow/perception/detector.hpp"
 #include "canefollow/perception/types.hpp"
 #include "canefollow/runtime/clock.hpp"
@@ -28,6 +30,9 @@ struct TickRecord {
   int frames = 0;                // camera frames this tick
   int detections = 0;            // (camera, tag) detections this tick, before fusion
   const FusionOutput* fusion = nullptr;
+  Pose2 est_phc;                 // what the controller used (body frame, tick time)
+  Vec3 est_rate_body = Vec3::Zero();  // its apparent rate in the body frame (m/s, rad/s)
+  Pose2 X_odom_body;             // wheel odometry
   const TickCommand* command = nullptr;
   WheelCommand wheel_command;    // what was sent
   BaseStatus status;             // what the base reported before this tick
@@ -54,6 +59,10 @@ class FollowingLoop {
   TickCommand command_;
   double t_prev_s_ = 0.0;
   bool started_ = false;
+  bool use_tracker_ = false;
+  PersonTracker tracker_;
+  Odometry odometry_;
+  MecanumKinematics kinematics_;
   std::vector<TagDetection> detections_;
   std::vector<TagPose> poses_;
   double last_capture_s_ = 0.0;

@@ -89,6 +89,23 @@ struct KalmanConfig {
   int reinit_after_gated = 6;             // this many gated fixes in a row restart the track
 };
 
+/// The improved method's person tracker (fusion.odom_tracker): a constant-velocity Kalman
+/// filter on the point-foot position in the odom frame (wheel odometry), whose velocity gives
+/// the walking direction and the feedforward.
+struct TrackerConfig {
+  // The leg midpoint at tag height swings about the body by several centimetres with every
+  // step (about 1.6 Hz at 1 m/s): the tracker treats that swing as measurement noise and
+  // follows the body's smooth walk (speed changes of a fraction of a m/s^2). Chosen by the
+  // offline sweep in docs/improved-method.md: 0.12 m/s^2 and 0.18 m.
+  double accel_noise_mps2 = 0.12;  // white-acceleration process noise
+  double meas_noise_m = 0.18;      // per-axis noise of one P_hc fix about the body's path
+  double gate_m = 0.6;             // a fix further than this from the prediction is rejected
+  int reinit_after_gated = 12;     // this many rejected fixes in a row restart the track
+  double heading_min_speed_mps = 0.25;  // below this the heading blends to the calf yaw
+  double heading_full_speed_mps = 0.5;  // from this speed on the heading is the walking direction
+  double yaw_tau_s = 0.4;          // time constant of the calf-yaw low-pass used when slow
+};
+
 struct FusionConfig {
   double delta1_ms = 100.0;          // eq. 10, delta1: the user has stopped
   double delta2_ms = 60.0;           // eq. 10, delta2: recent enough to extrapolate
@@ -97,6 +114,9 @@ struct FusionConfig {
   Switch circular_mean = Switch::kAuto;   // circular instead of arithmetic angle means
   Switch reject_flip = Switch::kAuto;     // reject the wrong one of the two IPPE solutions
   Switch kalman = Switch::kAuto;          // per-leg constant-velocity Kalman filter
+  Switch odom_tracker = Switch::kAuto;    // person tracker in the odom frame (wheel odometry)
+  Switch heading_from_walking = Switch::kAuto;  // heading from the walking direction
+  TrackerConfig tracker;
   double max_leg_tilt_deg = 50.0;         // reject_flip: a pose tilting the calf more is wrong
   KalmanConfig kf;
 };
@@ -129,11 +149,15 @@ struct ControlConfig {
   // PID-only method has no steady error at constant speed.
   PidAxisConfig pid_x{4.0, 4.0, 0.1, 10.0, 2.0, 2.0};
   PidAxisConfig pid_y{4.0, 4.0, 0.1, 10.0, 1.5, 1.5};
-  PidAxisConfig pid_theta{4.0, 4.0, 0.05, 10.0, 2.5, 2.5};
+  // Heading: the calf yaw the paper's method acts on swings with gait and is noisy (several
+  // degrees per tag at 0.3-0.7 m), so a stiff heading loop turns the robot away from the user;
+  // 1.5 /s keeps the turning command to a fraction of a rad/s.
+  PidAxisConfig pid_theta{1.5, 0.5, 0.05, 10.0, 2.5, 2.5};
   Switch feedforward = Switch::kAuto;           // person's estimated velocity
   Switch latency_compensation = Switch::kAuto;  // predict to when the command takes effect
   Switch turn_coupling = Switch::kAuto;         // the shift that turning puts on the person
-  double latency_s = 0.060;                     // camera capture to wheel response
+  double latency_s = 0.045;  // command to wheel response (motor lag ~40 ms + half a tick); the
+                             // person tracker already predicts from capture time to now
 };
 
 struct LimitsConfig {

@@ -1,0 +1,52 @@
+#pragma once
+// The improved method's person tracker (spec/system.md section 5: "wheel odometry from the
+// microcontroller, so the user's track and heading are estimated in the odom frame while the
+// robot moves"; "heading from the walking direction rather than from calf yaw").
+//
+// The point-foot midpoint P_hc (eq. 11) is measured in the body frame, which moves and turns
+// with the robot; expressed in the odom frame (integrated wheel odometry) it is the person's
+// track over the ground. A constant-velocity Kalman filter on that track (state x, y, vx, vy)
+// gives a smooth position that does not lag at constant speed (the model extrapolates), the
+// walking velocity for the controller's feedforward, and the walking direction as heading.
+// The midpoint's swing about the body with every step is the measurement noise.
+#include <Eigen/Core>
+
+#include "canefollow/config/config.hpp"
+#include "canefollow/geometry/geometry.hpp"
+
+namespace canefollow {
+
+class PersonTracker {
+ public:
+  PersonTracker(const TrackerConfig& cfg, bool heading_from_walking);
+
+  /// A fix of the point-foot pose in the odom frame at t_s (theta: the legs' mean yaw, may be
+  /// NaN). Returns false when the fix was rejected by the gate. Timestamps must not decrease.
+  bool update(double t_s, const Pose2& phc_odom) noexcept;
+  /// The estimate predicted to t_s (no state change): position, heading.
+  Pose2 pose_at(double t_s) const noexcept;
+  /// Ground velocity in the odom frame (m/s) and the heading's rate (rad/s).
+  Vec2 velocity() const noexcept { return x_.tail<2>(); }
+  double heading_rate_radps() const noexcept { return heading_rate_radps_; }
+  bool valid() const noexcept { return initialised_; }
+  double last_fix_s() const noexcept { return t_s_; }
+  void reset() noexcept;
+
+ private:
+  void predict_to(double t_s) noexcept;
+  double heading() const noexcept;
+
+  TrackerConfig cfg_;
+  bool heading_from_walking_;
+  bool initialised_ = false;
+  double t_s_ = 0.0;
+  Eigen::Vector4d x_ = Eigen::Vector4d::Zero();  // x, y, vx, vy in the odom frame
+  Eigen::Matrix4d P_ = Eigen::Matrix4d::Identity();
+  int gated_in_a_row_ = 0;
+  bool have_yaw_ = false;
+  double yaw_lp_rad_ = 0.0;         // low-passed calf yaw
+  double heading_prev_rad_ = 0.0;
+  double heading_rate_radps_ = 0.0;  // low-passed
+};
+
+}  // namespace canefollow
