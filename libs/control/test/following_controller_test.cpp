@@ -14,9 +14,16 @@ namespace {
 
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 
+// The gains these tests were worked out with, independent of the defaults (which are tuned in
+// the simulator): the integrator is capped at 0.3 m/s (i_limit), so the PID alone cannot carry
+// a walking speed and the steady error shows what each improved-method switch contributes.
 Config config_for(Method m) {
   Config cfg;
   cfg.method = m;
+  cfg.control.pid_x = {3.0, 0.5, 0.05, 10.0, 0.3, 2.0};
+  cfg.control.pid_y = {3.0, 0.5, 0.05, 10.0, 0.3, 1.5};
+  cfg.control.pid_theta = {3.0, 0.3, 0.05, 10.0, 0.5, 2.5};
+  cfg.control.latency_s = 0.060;
   return cfg;
 }
 

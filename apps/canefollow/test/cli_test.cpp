@@ -1,0 +1,185 @@
+// The command line of `canefollow` (spec/interfaces.md, "The program"): help, the printed
+// configuration's round trip, exit status 2 with one line naming the option for bad input,
+// and `detect` on real photographs.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "e2e_util.hpp"
+
+namespace canefollow::e2e {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kPhotos = fs::path(CANEFOLLOW_SHARED_DIR) / "testdata" / "apriltag-photos";
+
+std::vector<fs::path> photos() {
+  std::vector<fs::path> out;
+  for (const auto& e : fs::directory_iterator(kPhotos))
+    if (e.path().extension() == ".jpg") out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+
+TEST(Cli, HelpExitsZeroAndListsTheSubcommands) {
+  const fs::path dir = fresh_dir("cli_help");
+  const RunResult r = run_canefollow("--help", dir);
+  EXPECT_EQ(r.status, 0) << r.err;
+  for (const char* cmd : {"sim", "detect", "experiment", "run", "replay"})
+    EXPECT_NE(r.out.find(cmd), std::string::npos) << "--help does not list " << cmd << ":\n"
+                                                  << r.out;
+}
+
+TEST(Cli, PrintedConfigReadBackWithConfigPrintsTheSame) {
+  const fs::path dir = fresh_dir("cli_print_config");
+  const RunResult first = run_canefollow("sim --print-config", dir);
+  ASSERT_EQ(first.status, 0) << first.err;
+  // The defaults of spec/interfaces.md's key table appear in the print.
+  for (const char* key : {"method:", "rate_hz:", "cameras:", "cutoff_hz:", "lost_timeout_s:"})
+    EXPECT_NE(first.out.find(key), std::string::npos) << key;
+  write_text(dir / "printed.yaml", first.out);
+  const RunResult second = run_canefollow("sim --config printed.yaml --print-config", dir);
+  ASSERT_EQ(second.status, 0) << second.err;
+  EXPECT_EQ(second.out, first.out);
+}
+
+TEST(Cli, MethodOptionOverridesThePrintedConfig) {
+  const fs::path dir = fresh_dir("cli_method_print");
+  const RunResult r = run_canefollow("sim --method paper --print-config", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("method: paper"), std::string::npos) << r.out.substr(0, 400);
+}
+
+struct BadInput {
+  const char* name;
+  std::string args;        // after `sim`
+  std::string config;      // written to bad.yaml when not empty
+  std::string must_name;   // the option or key the one error line must name
+};
+
+class CliBadInput : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(CliBadInput, ExitsTwoWithOneLineNamingTheOption) {
+  const BadInput& b = GetParam();
+  const fs::path dir = fresh_dir(std::string("cli_bad_") + b.name);
+  if (!b.config.empty()) write_text(dir / "bad.yaml", b.config);
+  const RunResult r =
+      run_canefollow("sim --quiet --no-figures --duration 1 --out out " + b.args, dir);
+  EXPECT_EQ(r.status, 2) << "sim " << b.args << "\nstderr: " << r.err;
+  const std::vector<std::string> lines = nonempty_lines(r.err);
+  ASSERT_EQ(lines.size(), 1u) << "stderr:\n" << r.err;
+  EXPECT_NE(lines[0].find(b.must_name), std::string::npos)
+      << "the error line does not name " << b.must_name << ": " << lines[0];
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  // Nothing ran: no trial output was written.
+  EXPECT_FALSE(fs::exists(dir / "out" / "log.csv"));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Sim, CliBadInput,
+    ::testing::Values(
+        BadInput{"subject", "--subject P9", "", "--subject"},
+        BadInput{"ground", "--ground sand", "", "--ground"},
+        BadInput{"method", "--method foo", "", "--method"},
+        BadInput{"duration", "--duration -1", "", "--duration"},
+        BadInput{"base", "--base bogus", "", "--base"},
+        BadInput{"scenario", "--scenario nosuch", "", "nosuch"},
+        BadInput{"unknown_key", "--config bad.yaml", "filter:\n  cutof_hz: 5.0\n", "cutof_hz"},
+        BadInput{"cutoff", "--config bad.yaml", "filter:\n  cutoff_hz: 100\n",
+                 "filter.cutoff_hz"}),
+    [](const ::testing::TestParamInfo<BadInput>& info) { return std::string(info.param.name); });
+
+/// The ids of a library test file (`id, (x0 y0), ...` per line).
+std::vector<int> expected_ids(const fs::path& txt) {
+  std::vector<int> ids;
+  for (const std::string& line : nonempty_lines(read_text(txt))) ids.push_back(std::stoi(line));
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+TEST(CliDetect, JsonOnTheLibraryPhotosGivesTheirFortySevenTags) {
+  const fs::path dir = fresh_dir("cli_detect");
+  std::string args = "detect --json";
+  const std::vector<fs::path> images = photos();
+  ASSERT_EQ(images.size(), 3u);
+  for (const fs::path& p : images) args += " " + quoted(p);
+  const RunResult r = run_canefollow(args, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json arr = Json::parse(r.out);
+  ASSERT_EQ(arr.type, Json::Type::kArray);
+  // 12 + 25 + 10 tags (testdata/apriltag-photos/README.md).
+  EXPECT_EQ(arr.items.size(), 47u);
+  std::map<std::string, std::vector<int>> ids_by_file;
+  for (const Json& d : arr.items) {
+    EXPECT_EQ(d["family"].text, "tag36h11");
+    EXPECT_EQ(d["corners"].items.size(), 4u);
+    EXPECT_EQ(d["center"].items.size(), 2u);
+    ids_by_file[d["file"].text].push_back(static_cast<int>(d["id"].number));
+  }
+  for (const fs::path& p : images) {
+    std::vector<int> got = ids_by_file[p.string()];
+    std::sort(got.begin(), got.end());
+    fs::path txt = p;
+    txt.replace_extension(".txt");
+    EXPECT_EQ(got, expected_ids(txt)) << p.filename();
+  }
+}
+
+TEST(CliDetect, CornersMatchTheLibraryWithEdgeRefinementOff) {
+  // The library's own test: tag36h11, decimate 1, refine_edges off, corners within 0.1 px.
+  const fs::path dir = fresh_dir("cli_detect_corners");
+  const fs::path img = photos().front();
+  const RunResult r = run_canefollow("detect --json --refine-edges off " + quoted(img), dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json arr = Json::parse(r.out);
+  fs::path txt = img;
+  txt.replace_extension(".txt");
+  const std::vector<std::string> lines = nonempty_lines(read_text(txt));
+  ASSERT_EQ(arr.items.size(), lines.size());
+  for (const std::string& line : lines) {
+    std::string s = line;
+    std::replace_if(s.begin(), s.end(), [](char c) { return c == ',' || c == '(' || c == ')'; },
+                    ' ');
+    std::istringstream in(s);
+    int id = 0;
+    double c[8];
+    in >> id;
+    for (double& v : c) in >> v;
+    bool found = false;
+    for (const Json& d : arr.items) {
+      if (static_cast<int>(d["id"].number) != id) continue;
+      double worst = 0.0;
+      for (std::size_t k = 0; k < 4; ++k) {
+        worst = std::max(worst, std::abs(d["corners"].items[k].items[0].number - c[2 * k]));
+        worst = std::max(worst, std::abs(d["corners"].items[k].items[1].number - c[2 * k + 1]));
+      }
+      if (worst < 0.1) found = true;
+    }
+    EXPECT_TRUE(found) << "no detection within 0.1 px of: " << line;
+  }
+}
+
+TEST(CliDetect, UnreadableImageIsNamedAndExitsTwoAfterTheOthers) {
+  const fs::path dir = fresh_dir("cli_detect_bad");
+  write_text(dir / "broken.jpg", "this is not a JPEG\n");
+  const fs::path good = photos().back();
+  const RunResult r = run_canefollow("detect --json broken.jpg " + quoted(good), dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("broken.jpg"), std::string::npos) << r.err;
+  // The readable image was still processed.
+  const Json arr = Json::parse(r.out);
+  fs::path txt = good;
+  txt.replace_extension(".txt");
+  EXPECT_EQ(arr.items.size(), expected_ids(txt).size());
+}
+
+}  // namespace
+}  // namespace canefollow::e2e

@@ -1,0 +1,301 @@
+#pragma once
+// Helpers of the end-to-end tests: running the `canefollow` program, reading the CSV files of
+// a trial and a minimal JSON reader for summary.json (spec/interfaces.md).
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#ifndef CANEFOLLOW_SOURCE_DIR
+#error "CANEFOLLOW_SOURCE_DIR must be defined (cf_test does)"
+#endif
+#ifndef CANEFOLLOW_TEST_TMP
+#error "CANEFOLLOW_TEST_TMP must be defined (apps/canefollow/CMakeLists.txt does)"
+#endif
+
+namespace canefollow::e2e {
+
+/// A fresh, empty folder under the build directory for one test.
+inline std::filesystem::path fresh_dir(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::path(CANEFOLLOW_TEST_TMP) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + p.string());
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+inline void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + p.string());
+}
+
+/// The lines of a text, without their line ends, empty lines dropped.
+inline std::vector<std::string> nonempty_lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (!line.empty()) out.push_back(line);
+  }
+  return out;
+}
+
+struct RunResult {
+  int status = -1;  // the exit status, or -1 when the program did not exit normally
+  std::string out, err;
+};
+
+#ifdef CANEFOLLOW_BIN
+/// Runs `canefollow ARGS` (ARGS already shell-quoted where needed) in `dir`, capturing its
+/// standard output and error into files of that folder.
+inline RunResult run_canefollow(const std::string& args, const std::filesystem::path& dir) {
+  const std::filesystem::path out = dir / "stdout.txt";
+  const std::filesystem::path err = dir / "stderr.txt";
+  const std::string cmd = "cd '" + dir.string() + "' && '" + std::string(CANEFOLLOW_BIN) + "' " +
+                          args + " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
+  const int raw = std::system(cmd.c_str());
+  RunResult r;
+  r.status = (raw != -1 && WIFEXITED(raw)) ? WEXITSTATUS(raw) : -1;
+  r.out = read_text(out);
+  r.err = read_text(err);
+  return r;
+}
+#endif
+
+/// A CSV file with a header row (no quoting: the project's files have none).
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+
+  static std::vector<std::string> split(const std::string& line) {
+    std::vector<std::string> cells;
+    std::string cell;
+    std::istringstream in(line);
+    while (std::getline(in, cell, ',')) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    return cells;
+  }
+
+  static Csv load(const std::filesystem::path& p) {
+    Csv csv;
+    const std::vector<std::string> lines = nonempty_lines(read_text(p));
+    if (lines.empty()) throw std::runtime_error(p.string() + " is empty");
+    csv.header = split(lines[0]);
+    for (std::size_t i = 1; i < lines.size(); ++i) csv.rows.push_back(split(lines[i]));
+    return csv;
+  }
+
+  bool has(const std::string& name) const {
+    for (const std::string& h : header)
+      if (h == name) return true;
+    return false;
+  }
+  std::size_t col(const std::string& name) const {
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return i;
+    throw std::runtime_error("no column " + name);
+  }
+  const std::string& cell(std::size_t row, const std::string& name) const {
+    return rows.at(row).at(col(name));
+  }
+  double num(std::size_t row, const std::string& name) const {
+    return std::strtod(cell(row, name).c_str(), nullptr);  // "nan" reads as NaN
+  }
+  std::vector<double> column(const std::string& name) const {
+    const std::size_t c = col(name);
+    std::vector<double> out;
+    out.reserve(rows.size());
+    for (const auto& r : rows) out.push_back(std::strtod(r.at(c).c_str(), nullptr));
+    return out;
+  }
+  std::vector<std::string> text_column(const std::string& name) const {
+    const std::size_t c = col(name);
+    std::vector<std::string> out;
+    out.reserve(rows.size());
+    for (const auto& r : rows) out.push_back(r.at(c));
+    return out;
+  }
+};
+
+/// A JSON value: enough of JSON for summary.json and detect --json.
+struct Json {
+  enum class Type { kNull, kBool, kNumber, kString, kArray, kObject };
+  Type type = Type::kNull;
+  bool boolean = false;
+  double number = 0.0;
+  std::string text;
+  std::vector<Json> items;
+  std::map<std::string, Json> members;
+
+  bool has(const std::string& key) const {
+    return type == Type::kObject && members.count(key) > 0;
+  }
+  const Json& operator[](const std::string& key) const {
+    if (!has(key)) throw std::runtime_error("no JSON key " + key);
+    return members.at(key);
+  }
+
+  /// A canonical text (keys sorted, numbers %.17g) for comparing two values.
+  std::string dump() const {
+    switch (type) {
+      case Type::kNull:
+        return "null";
+      case Type::kBool:
+        return boolean ? "true" : "false";
+      case Type::kNumber: {
+        char buf[40];
+        std::snprintf(buf, sizeof buf, "%.17g", number);
+        return buf;
+      }
+      case Type::kString:
+        return "\"" + text + "\"";
+      case Type::kArray: {
+        std::string s = "[";
+        for (std::size_t i = 0; i < items.size(); ++i) s += (i ? "," : "") + items[i].dump();
+        return s + "]";
+      }
+      case Type::kObject: {
+        std::string s = "{";
+        bool first = true;
+        for (const auto& [k, v] : members) {
+          s += (first ? "\"" : ",\"") + k + "\":" + v.dump();
+          first = false;
+        }
+        return s + "}";
+      }
+    }
+    return "";
+  }
+
+  static Json parse(const std::string& s) {
+    std::size_t i = 0;
+    Json v = parse_value(s, i);
+    skip_ws(s, i);
+    if (i != s.size()) throw std::runtime_error("JSON: trailing text at " + std::to_string(i));
+    return v;
+  }
+
+ private:
+  static void skip_ws(const std::string& s, std::size_t& i) {
+    while (i < s.size() && (s[i] == ' ' || s[i] == '\n' || s[i] == '\t' || s[i] == '\r')) ++i;
+  }
+  static void expect(const std::string& s, std::size_t& i, char c) {
+    skip_ws(s, i);
+    if (i >= s.size() || s[i] != c)
+      throw std::runtime_error(std::string("JSON: expected '") + c + "' at " + std::to_string(i));
+    ++i;
+  }
+  static std::string parse_string(const std::string& s, std::size_t& i) {
+    expect(s, i, '"');
+    std::string out;
+    while (i < s.size() && s[i] != '"') {
+      if (s[i] == '\\') {
+        ++i;
+        if (i >= s.size()) break;
+        if (s[i] == 'u') {
+          out += '?';  // not needed by these tests
+          i += 4;
+        } else {
+          out += s[i] == 'n' ? '\n' : s[i] == 't' ? '\t' : s[i];
+        }
+        ++i;
+      } else {
+        out += s[i++];
+      }
+    }
+    if (i >= s.size()) throw std::runtime_error("JSON: unterminated string");
+    ++i;
+    return out;
+  }
+  static Json parse_value(const std::string& s, std::size_t& i) {
+    skip_ws(s, i);
+    if (i >= s.size()) throw std::runtime_error("JSON: unexpected end");
+    Json v;
+    const char c = s[i];
+    if (c == '{') {
+      v.type = Type::kObject;
+      ++i;
+      skip_ws(s, i);
+      if (i < s.size() && s[i] == '}') {
+        ++i;
+        return v;
+      }
+      for (;;) {
+        std::string key = parse_string(s, i);
+        expect(s, i, ':');
+        v.members[key] = parse_value(s, i);
+        skip_ws(s, i);
+        if (i < s.size() && s[i] == ',') {
+          ++i;
+          continue;
+        }
+        expect(s, i, '}');
+        return v;
+      }
+    }
+    if (c == '[') {
+      v.type = Type::kArray;
+      ++i;
+      skip_ws(s, i);
+      if (i < s.size() && s[i] == ']') {
+        ++i;
+        return v;
+      }
+      for (;;) {
+        v.items.push_back(parse_value(s, i));
+        skip_ws(s, i);
+        if (i < s.size() && s[i] == ',') {
+          ++i;
+          continue;
+        }
+        expect(s, i, ']');
+        return v;
+      }
+    }
+    if (c == '"') {
+      v.type = Type::kString;
+      v.text = parse_string(s, i);
+      return v;
+    }
+    if (s.compare(i, 4, "true") == 0) {
+      v.type = Type::kBool;
+      v.boolean = true;
+      i += 4;
+      return v;
+    }
+    if (s.compare(i, 5, "false") == 0) {
+      v.type = Type::kBool;
+      i += 5;
+      return v;
+    }
+    if (s.compare(i, 4, "null") == 0) {
+      i += 4;
+      return v;
+    }
+    char* end = nullptr;
+    v.type = Type::kNumber;
+    v.number = std::strtod(s.c_str() + i, &end);
+    if (end == s.c_str() + i) throw std::runtime_error("JSON: bad value at " + std::to_string(i));
+    i = static_cast<std::size_t>(end - s.c_str());
+    return v;
+  }
+};
+
+}  // namespace canefollow::e2e
