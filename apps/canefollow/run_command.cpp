@@ -95,6 +95,7 @@ class RunObserver final : public TickObserver {
     row.odom = {rec.X_odom_body.x, rec.X_odom_body.y, rec.X_odom_body.theta};
     row.detections_total = rec.detections;
     writer_.write_log(row);
+    write_detections(writer_, rec);
     if (cmd.has_event && !quiet_)
       fmt::print(stderr, "t = {:.2f} s: {} -> {} ({})\n", cmd.event.t_s, to_string(cmd.event.from),
                  to_string(cmd.event.to), cmd.event.cause);

@@ -12,6 +12,7 @@
 #include "canefollow/backends/serial_base.hpp"
 #include "canefollow/config/config_yaml.hpp"
 #include "canefollow/kinematics/mecanum.hpp"
+#include "canefollow/metrics/error_stats.hpp"
 #include "canefollow/runtime/following_loop.hpp"
 #include "canefollow/sim/image_cameras.hpp"
 #include "canefollow/sim/sim_base.hpp"
@@ -250,22 +251,7 @@ class TrialObserver final : public TickObserver {
     row.scored = scored;
     writer_->write_log(row);
 
-    for (const DetectionRecord& d : fu.detections) {
-      DetectionRow dr;
-      dr.t_s = rec.t_estimate_s;
-      dr.camera = d.camera;
-      dr.tag_id = d.tag_id;
-      dr.leg = to_string(d.leg);
-      dr.used = d.used;
-      const Vec3 p = d.X_body_tag.translation();
-      const Eigen::Quaterniond q(d.X_body_tag.linear());
-      dr.p_body_tag = {p.x(), p.y(), p.z()};
-      dr.q_body_tag = {q.w(), q.x(), q.y(), q.z()};
-      dr.reproj_err_px = d.reproj_err_px;
-      dr.decision_margin = d.decision_margin;
-      dr.verdict = to_string(d.verdict);
-      writer_->write_detection(dr);
-    }
+    write_detections(*writer_, rec);
     if (rec.t_s >= next_flush_s_) {
       writer_->flush();
       next_flush_s_ = rec.t_s + 1.0;
@@ -328,6 +314,87 @@ std::filesystem::path exe_dir() {
   std::error_code ec;
   auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
   return ec ? std::filesystem::path(".") : p.parent_path();
+}
+
+/// Test 1 (bench-velocity): the base alone follows the scenario's sinusoidal body-velocity
+/// profiles through eq. 12 and the wheel-speed saturation (no person, no limiter: the bench
+/// measures the base). Logs commanded and realised twists; the summary holds the mean
+/// absolute velocity error per profile segment (the paper's Fig. 4(A)).
+void run_bench_velocity(const Config& cfg, sim::SimWorld& world, BaseBackend& base, Clock& clock,
+                        TrialWriter* writer, TrialResult& r) {
+  const sim::Scenario& sc = world.scenario();
+  const MecanumKinematics ik(cfg.base);
+  const double dt = cfg.dt_s();
+  const double duration = sc.bench_duration_s();
+  std::vector<ErrorAccumulator> acc(sc.bench_velocity.size());
+  const double nan = std::nan("");
+  const std::array<double, 3> nan3{nan, nan, nan};
+  long ticks = 0;
+  for (;; ++ticks) {
+    const double t = static_cast<double>(ticks) * dt;
+    if (t > duration || g_stop_requested != 0) break;
+    clock.sleep_until(t);
+    const BaseStatus st = base.read(t);
+    const Vec3 v_cmd = world.bench_command(t);
+    const SaturatedCommand sat =
+        ik.saturate(BodyTwist{v_cmd.x(), v_cmd.y(), v_cmd.z()}, cfg.base.max_wheel_radps);
+    WheelCommand wc;
+    for (std::size_t i = 0; i < 4; ++i) wc.w_radps[i] = sat.wheels[i];
+    wc.enable = true;
+    wc.timeout_ms = static_cast<std::uint16_t>(cfg.base.command_timeout_ms);
+    base.write(t, wc);
+    const sim::WorldTruth& tr = world.truth();
+    // Which profile segment is running (the scenario's own timing).
+    double t0 = sc.bench_pause_s;
+    for (std::size_t k = 0; k < sc.bench_velocity.size(); ++k) {
+      const auto& seg = sc.bench_velocity[k];
+      const double len = static_cast<double>(seg.cycles) / seg.frequency_hz;
+      if (t >= t0 && t < t0 + len) {
+        const Vec3 e = v_cmd - tr.twist_body;
+        const double err = seg.axis == sim::BenchVelocitySegment::Axis::kX   ? e.x()
+                           : seg.axis == sim::BenchVelocitySegment::Axis::kY ? e.y()
+                                                                             : e.z();
+        acc[k].add(err, 0.0, 0.0);
+      }
+      t0 += len + sc.bench_pause_s;
+    }
+    r.max_speed_mps = std::max(r.max_speed_mps, std::hypot(sat.twist.vx_mps, sat.twist.vy_mps));
+    r.max_true_speed_mps = std::max(r.max_true_speed_mps, std::hypot(tr.twist_body.x(), tr.twist_body.y()));
+    if (writer != nullptr) {
+      LogRow row;
+      row.t_s = t;
+      row.true_body = row.true_phc = row.true_left = row.true_right = row.err = nan3;
+      row.raw_left = row.raw_right = row.raw_phc = row.est_phc = row.target = nan3;
+      row.person_world = nan3;
+      row.person_vel_est = {tr.twist_body.x(), tr.twist_body.y(), tr.twist_body.z()};
+      row.cmd_body = {sat.twist.vx_mps, sat.twist.vy_mps, sat.twist.wz_radps};
+      for (std::size_t i = 0; i < 4; ++i) {
+        row.cmd_w[i] = wc.w_radps[i];
+        row.meas_w[i] = st.w_meas_radps[i];
+      }
+      row.force = {st.force_n.x(), st.force_n.y(), st.force_n.z()};
+      row.safety_state = "following";
+      row.robot_world = arr(tr.X_world_body);
+      row.odom = nan3;
+      row.segment = "bench";
+      writer->write_log(row);
+    }
+  }
+  r.frames = ticks;
+  r.duration_s = static_cast<double>(ticks) * dt;
+  for (std::size_t k = 0; k < sc.bench_velocity.size(); ++k) {
+    const auto& seg = sc.bench_velocity[k];
+    VelocitySegmentResult v;
+    v.axis = seg.axis == sim::BenchVelocitySegment::Axis::kX   ? "x"
+             : seg.axis == sim::BenchVelocitySegment::Axis::kY ? "y"
+                                                               : "yaw";
+    v.amplitude = seg.amplitude;
+    v.frequency_hz = seg.frequency_hz;
+    const ErrorStats es = acc[k].stats();
+    v.mean_abs_error = es.x_mean_abs_m;
+    v.samples = static_cast<long>(es.samples);
+    r.velocity_tracking.push_back(v);
+  }
 }
 
 }  // namespace
@@ -398,7 +465,23 @@ TrialResult run_trial(const Config& cfg_in, const TrialOptions& opts) {
 
   RunLimits limits;
   limits.stop_flag = &g_stop_requested;
+  // Test 3 (bench-detect): the robot stands in front of the treadmill; the loop runs but its
+  // commands are not sent (the wheels are held braked).
+  limits.hold_still = scenario.kind == sim::ScenarioKind::kTreadmill;
   const auto wall0 = Clock_::now();
+  if (scenario.kind == sim::ScenarioKind::kBenchVelocity) {
+    if (serial) throw UsageError("--base: bench-velocity runs on the simulated base only (sim)");
+    sim::SimBase base(cfg, world, opts.seed);
+    SimClock clock(base);
+    run_bench_velocity(cfg, world, base, clock, writer.get(), r);
+    r.wall_s = std::chrono::duration<double>(Clock_::now() - wall0).count();
+    r.realtime_factor = r.wall_s > 0.0 ? r.duration_s / r.wall_s : 0.0;
+    if (writer) {
+      writer->close();
+      writer->write_text("summary.json", summary_json(r));
+    }
+    return r;
+  }
   if (serial) {
     Config scfg = cfg;
     scfg.base.serial.port = opts.base.substr(7);
@@ -441,6 +524,13 @@ std::string summary_json(const TrialResult& r) {
                           json_string(e.from), json_string(e.to), json_string(e.cause));
   }
   auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string("null"); };
+  std::string vel;
+  for (const VelocitySegmentResult& v : r.velocity_tracking) {
+    if (!vel.empty()) vel += ",\n    ";
+    vel += fmt::format("{{\"axis\": \"{}\", \"amplitude\": {}, \"frequency_hz\": {}, "
+                       "\"mean_abs_error\": {}, \"samples\": {}}}",
+                       v.axis, num(v.amplitude), num(v.frequency_hz), num(v.mean_abs_error), v.samples);
+  }
   return fmt::format(
       "{{\"scenario\": {}, \"subject\": {}, \"ground\": {}, \"method\": {}, \"sensing\": {}, "
       "\"seed\": {},\n \"duration_s\": {}, \"distance_m\": {}, \"mean_speed_mps\": {},\n"
@@ -450,6 +540,7 @@ std::string summary_json(const TrialResult& r) {
       "\"max_true_speed_mps\": {}, \"events\": [{}]}},\n"
       " \"link\": {{\"commands_sent\": {}, \"host_rx_errors\": {}, \"host_lost_frames\": {}, "
       "\"mcu_rx_errors\": {}}},\n"
+      " \"velocity_tracking\": [{}],\n"
       " \"timing\": {{\"wall_s\": {}, \"realtime_factor\": {}}}, \"interrupted\": {}}}\n",
       json_string(r.scenario), json_string(r.subject), json_string(r.ground),
       json_string(r.method), json_string(r.sensing), r.seed, num(r.duration_s),
@@ -457,7 +548,7 @@ std::string summary_json(const TrialResult& r) {
       stats_json(r.estimation), r.frames, num(r.left_leg_rate), num(r.right_leg_rate),
       num(r.max_speed_mps), num(r.max_accel_mps2), num(r.max_wz_radps),
       num(r.max_true_speed_mps), events, r.commands_sent, r.host_rx_errors,
-      r.host_lost_frames, r.mcu_rx_errors, num(r.wall_s), num(r.realtime_factor),
+      r.host_lost_frames, r.mcu_rx_errors, vel, num(r.wall_s), num(r.realtime_factor),
       r.interrupted ? "true" : "false");
 }
 
@@ -474,11 +565,14 @@ std::string summary_table(const TrialResult& r) {
     out += fmt::format("  {:<22s} {:9.2f} {:9.2f} {:11.2f} {:10.2f}\n", name, 100 * s.x_mean_abs_m,
                        100 * s.y_mean_abs_m, s.theta_mean_abs_deg, 100 * s.xy_mean_m);
   };
-  line("tracking (true body)", r.overall.tracking);
-  line("tracking_pointfoot", r.overall.tracking_pointfoot);
-  line("tracking_self", r.overall.tracking_self);
-  line("estimation (raw P_hc)", r.estimation);
-  for (const SegmentResult& s : r.segments) line("  segment " + s.name, s.errors.tracking);
+  if (r.overall.tracking.samples > 0) {
+    line("tracking (true body)", r.overall.tracking);
+    line("tracking_pointfoot", r.overall.tracking_pointfoot);
+    line("tracking_self", r.overall.tracking_self);
+  }
+  if (r.estimation.samples > 0) line("estimation (raw P_hc)", r.estimation);
+  for (const SegmentResult& s : r.segments)
+    if (s.errors.tracking.samples > 0) line("  segment " + s.name, s.errors.tracking);
   out += fmt::format(
       "\n  paper, outdoors (tracking_self): x < 4.1 cm, y < 4.4 cm, theta < 12.9 deg\n"
       "  max commanded speed {:.2f} m/s, accel {:.2f} m/s^2; {} safety events; "
@@ -486,6 +580,14 @@ std::string summary_table(const TrialResult& r) {
       r.max_speed_mps, r.max_accel_mps2, r.events.size(), r.realtime_factor, r.wall_s);
   for (const SafetyEventRecord& e : r.events)
     out += fmt::format("    t = {:7.2f} s  {} -> {}  ({})\n", e.t_s, e.from, e.to, e.cause);
+  if (!r.velocity_tracking.empty()) {
+    out += "\n  Test 1, velocity tracking (mean |commanded - realised|):\n";
+    for (const VelocitySegmentResult& v : r.velocity_tracking)
+      out += fmt::format("    {:>3s} amplitude {:4.2f} at {:3.1f} Hz: {:6.3f} {}\n", v.axis,
+                         v.amplitude, v.frequency_hz, v.mean_abs_error,
+                         v.axis == "yaw" ? "rad/s" : "m/s");
+    out += "    paper, worst case (1.5 m/s, 0.5 Hz): 0.107 m/s (x), 0.105 m/s (y), 0.246 rad/s\n";
+  }
   return out;
 }
 

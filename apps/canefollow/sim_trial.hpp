@@ -41,6 +41,15 @@ struct SafetyEventRecord {
   std::string from, to, cause;
 };
 
+/// Test 1 (bench-velocity): the base's velocity tracking for one profile segment.
+struct VelocitySegmentResult {
+  std::string axis;          // x | y | yaw
+  double amplitude = 0.0;    // m/s or rad/s
+  double frequency_hz = 0.0;
+  double mean_abs_error = 0.0;  // mean |commanded - realised| (m/s or rad/s)
+  long samples = 0;
+};
+
 struct TrialResult {
   std::string scenario, subject, ground, method, sensing;
   std::uint64_t seed = 0;
@@ -55,6 +64,7 @@ struct TrialResult {
   double max_speed_mps = 0.0, max_accel_mps2 = 0.0, max_wz_radps = 0.0;
   double max_true_speed_mps = 0.0;
   std::vector<SafetyEventRecord> events;
+  std::vector<VelocitySegmentResult> velocity_tracking;  // bench-velocity only
   double wall_s = 0.0;
   double realtime_factor = 0.0;
   // Link health (serial base).

@@ -1,8 +1,11 @@
 #include "trial_output.hpp"
 
+#include "canefollow/runtime/following_loop.hpp"
+
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <fstream>
 #include <stdexcept>
@@ -11,12 +14,18 @@ namespace canefollow {
 
 namespace {
 
-// Round-trip precision for doubles (spec/interfaces.md: "%.9g" or better).
-constexpr const char* kNum = "%.9g";
+// Round-trip precision for doubles (spec/interfaces.md: "%.9g" or better), formatted by fmt
+// (several times faster than printf for floating point).
+void put_first(std::FILE* f, double v) {
+  char buf[32];
+  const auto end = std::isfinite(v) ? fmt::format_to_n(buf, sizeof buf, "{:.9g}", v).out
+                                    : fmt::format_to_n(buf, sizeof buf, "nan").out;
+  std::fwrite(buf, 1, static_cast<std::size_t>(end - buf), f);
+}
 
 void put(std::FILE* f, double v) {
   std::fputc(',', f);
-  std::fprintf(f, kNum, v);
+  put_first(f, v);
 }
 
 template <std::size_t N>
@@ -27,6 +36,7 @@ void put(std::FILE* f, const std::array<double, N>& a) {
 std::FILE* open_or_throw(const std::filesystem::path& p) {
   std::FILE* f = std::fopen(p.c_str(), "w");
   if (f == nullptr) throw std::runtime_error(fmt::format("cannot write {}", p.string()));
+  std::setvbuf(f, nullptr, _IOFBF, 1 << 20);
   return f;
 }
 
@@ -53,14 +63,15 @@ TrialWriter::TrialWriter(const std::filesystem::path& dir) : dir_(dir) {
       log_);
   std::fputs(
       "t_s,camera,tag_id,leg,used,p_body_tag_x_m,p_body_tag_y_m,p_body_tag_z_m,q_body_tag_w,"
-      "q_body_tag_x,q_body_tag_y,q_body_tag_z,reproj_err_px,decision_margin,verdict\n",
+      "q_body_tag_x,q_body_tag_y,q_body_tag_z,reproj_err_px,decision_margin,verdict,tick_t_s,"
+      "hamming,c0_u_px,c0_v_px,c1_u_px,c1_v_px,c2_u_px,c2_v_px,c3_u_px,c3_v_px\n",
       detections_);
 }
 
 TrialWriter::~TrialWriter() { close(); }
 
 void TrialWriter::write_log(const LogRow& r) {
-  std::fprintf(log_, kNum, r.t_s);
+  put_first(log_, r.t_s);
   put(log_, r.true_body);
   put(log_, r.true_phc);
   put(log_, r.true_left);
@@ -85,13 +96,17 @@ void TrialWriter::write_log(const LogRow& r) {
 }
 
 void TrialWriter::write_detection(const DetectionRow& r) {
-  std::fprintf(detections_, kNum, r.t_s);
+  put_first(detections_, r.t_s);
   std::fprintf(detections_, ",%d,%d,%s,%d", r.camera, r.tag_id, r.leg, r.used ? 1 : 0);
   put(detections_, r.p_body_tag);
   put(detections_, r.q_body_tag);
   put(detections_, r.reproj_err_px);
   put(detections_, r.decision_margin);
-  std::fprintf(detections_, ",%s\n", r.verdict);
+  std::fprintf(detections_, ",%s", r.verdict);
+  put(detections_, r.tick_t_s);
+  std::fprintf(detections_, ",%d", r.hamming);
+  put(detections_, r.corners_px);
+  std::fputc('\n', detections_);
 }
 
 void TrialWriter::write_text(const std::string& name, const std::string& text) const {
@@ -127,6 +142,37 @@ std::filesystem::path new_run_dir(const std::filesystem::path& root, const std::
                             : fmt::format("{}-{}-{}", stamp, stem, k));
     if (!std::filesystem::exists(p)) return p;
   }
+}
+
+
+void write_detections(TrialWriter& writer, const TickRecord& rec) {
+  const FusionOutput& fu = *rec.fusion;
+    for (std::size_t k = 0; k < fu.detections.size(); ++k) {
+      const DetectionRecord& d = fu.detections[k];
+      DetectionRow dr;
+      dr.t_s = rec.t_estimate_s;
+      dr.tick_t_s = rec.t_s;
+      if (k < rec.poses.size()) {
+        const TagDetection& det = rec.poses[k].detection;
+        for (std::size_t c = 0; c < 4; ++c) {
+          dr.corners_px[2 * c] = det.corners_px[c].x();
+          dr.corners_px[2 * c + 1] = det.corners_px[c].y();
+        }
+        dr.hamming = det.hamming;
+      }
+      dr.camera = d.camera;
+      dr.tag_id = d.tag_id;
+      dr.leg = to_string(d.leg);
+      dr.used = d.used;
+      const Vec3 p = d.X_body_tag.translation();
+      const Eigen::Quaterniond q(d.X_body_tag.linear());
+      dr.p_body_tag = {p.x(), p.y(), p.z()};
+      dr.q_body_tag = {q.w(), q.x(), q.y(), q.z()};
+      dr.reproj_err_px = d.reproj_err_px;
+      dr.decision_margin = d.decision_margin;
+      dr.verdict = to_string(d.verdict);
+      writer.write_detection(dr);
+    }
 }
 
 }  // namespace canefollow

@@ -35,7 +35,10 @@ struct LogRow {
 
 /// One row of detections.csv.
 struct DetectionRow {
-  double t_s = 0.0;
+  double t_s = 0.0;        // capture time of the frame the detection came from
+  double tick_t_s = 0.0;   // the loop tick that used it (log.csv's t_s)
+  std::array<double, 8> corners_px{};  // raw pixel corners u0, v0, .. u3, v3 (library order)
+  int hamming = 0;
   int camera = 0;
   int tag_id = 0;
   const char* leg = "none";
@@ -69,6 +72,10 @@ class TrialWriter {
   std::FILE* log_ = nullptr;
   std::FILE* detections_ = nullptr;
 };
+
+struct TickRecord;
+/// Writes one detections.csv row per (camera, tag) detection of the tick, kept or not.
+void write_detections(TrialWriter& writer, const TickRecord& rec);
 
 /// A new folder under `root` named from the trial (scenario, subject, method, time); never
 /// reuses an existing folder.

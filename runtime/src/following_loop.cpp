@@ -109,6 +109,7 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   record_.frames = static_cast<int>(frames.size());
   record_.detections = static_cast<int>(detections_.size());
   record_.fusion = &fused;
+  record_.poses = poses_;
   record_.est_phc = est;
   record_.est_rate_body = rate;
   record_.X_odom_body = odometry_.pose();
@@ -138,7 +139,13 @@ long run_following(Clock& clock, CameraSource& cameras, BaseBackend& base, Follo
     const BaseStatus status = base.read(t_s);
     const bool estop = limits.estop_flag != nullptr && *limits.estop_flag;
     const TickRecord& record = loop.tick(t_s, frames, status, estop);
-    base.write(t_s, record.wheel_command);
+    if (limits.hold_still) {
+      WheelCommand hold;
+      hold.timeout_ms = record.wheel_command.timeout_ms;
+      base.write(t_s, hold);
+    } else {
+      base.write(t_s, record.wheel_command);
+    }
     observer.on_tick(record);
     ++ticks;
   }

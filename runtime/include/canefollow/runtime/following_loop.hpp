@@ -30,6 +30,7 @@ struct TickRecord {
   int frames = 0;                // camera frames this tick
   int detections = 0;            // (camera, tag) detections this tick, before fusion
   const FusionOutput* fusion = nullptr;
+  std::span<const TagPose> poses;  // the tag poses fusion ran on (fusion->detections[i] is poses[i])
   Pose2 est_phc;                 // what the controller used (body frame, tick time)
   Vec3 est_rate_body = Vec3::Zero();  // its apparent rate in the body frame (m/s, rad/s)
   Pose2 X_odom_body;             // wheel odometry
@@ -81,6 +82,7 @@ struct RunLimits {
   double duration_s = 0.0;                      // stop after this much loop time (0: never)
   const volatile int* stop_flag = nullptr;      // stop when *stop_flag != 0 (Ctrl-C)
   const volatile bool* estop_flag = nullptr;    // operator e-stop when true
+  bool hold_still = false;  // run the loop but send braked commands (a robot on a bench)
 };
 
 /// The loop itself: on every tick of the clock at cfg.rate_hz, read the cameras and the
