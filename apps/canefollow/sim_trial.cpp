@@ -437,6 +437,8 @@ TrialResult run_trial(const Config& cfg_in, const TrialOptions& opts) {
 
   Config cfg = cfg_in;
   if (opts.calf_radius_from_subject) cfg.person.calf_radius_m = subject.calf_radius_m;
+  // Test 2 carries one tag (worn as t0 of the left calf) on a fixture: the person is that leg.
+  if (scenario.kind == sim::ScenarioKind::kBenchTag) cfg.fusion.single_leg = true;
   validate(cfg);
 
   sim::SimWorld world(cfg, scenario, subject, ground, opts.seed);

@@ -88,7 +88,8 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   in.phc_rate_body = {rate.x(), rate.y(), rate.z()};
   in.robot_twist_meas = twist_meas;
   in.left_seen = fused.leg(Leg::kLeft).n_used > 0;
-  in.right_seen = fused.leg(Leg::kRight).n_used > 0;
+  // Bench Test 2 has one tag for the whole person: seeing it is seeing the person.
+  in.right_seen = cfg_.fusion.single_leg ? in.left_seen : fused.leg(Leg::kRight).n_used > 0;
   in.operator_estop = operator_estop;
   in.base.valid = status.valid;
   in.base.link_ok = status.link_ok;

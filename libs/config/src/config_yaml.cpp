@@ -761,6 +761,9 @@ Table<Config> make_root_table() {
       CF_PARAM(fusion.heading_from_walking, any_value(),
                "the person's heading is their walking direction (from the tracker's velocity) "
                "rather than the calf yaw, which swings with gait (auto: improved)"),
+      CF_PARAM(fusion.single_leg, any_value(),
+               "bench Test 2 only: P_hc is the left leg's state (a single tag on a fixture) "
+               "instead of the midpoint of the legs (eq. 11)"),
       CF_PARAM(fusion.tracker.accel_noise_mps2, positive(),
                "tracker: white-acceleration process noise, m/s^2"),
       CF_PARAM(fusion.tracker.meas_noise_m, positive(),

@@ -349,6 +349,9 @@ const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses
     out_.P_hc_raw.theta = sw_.circular_mean
                               ? wrap_angle(zl.theta + 0.5 * wrap_angle(zr.theta - zl.theta))
                               : 0.5 * (zl.theta + zr.theta);
+  } else if (cfg_.fusion.single_leg && legs[0].source != LegSource::kLost) {
+    // Bench Test 2: one tag on a fixture stands for the person; P_hc is its leg frame.
+    out_.P_hc_raw = zl;
   } else {
     out_.P_hc_raw = kNaNPose;
   }

@@ -117,6 +117,8 @@ struct FusionConfig {
   Switch odom_tracker = Switch::kAuto;    // person tracker in the odom frame (wheel odometry)
   Switch heading_from_walking = Switch::kAuto;  // heading from the walking direction
   TrackerConfig tracker;
+  bool single_leg = false;  // bench Test 2: P_hc is the left leg's state alone (one tag on a
+                            // fixture, no second leg), instead of eq. 11's midpoint
   double max_leg_tilt_deg = 50.0;         // reject_flip: a pose tilting the calf more is wrong
   KalmanConfig kf;
 };
