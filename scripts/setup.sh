@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libapriltag-dev libeigen3-dev libopencv-dev libyaml-cpp-dev libcli11-dev
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-numpy python3-matplotlib python3-scipy
+  python3 python3-numpy python3-matplotlib python3-scipy python3-statsmodels
 )
 missing=()
 for p in "${packages[@]}"; do

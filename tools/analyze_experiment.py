@@ -1,0 +1,1044 @@
+#!/usr/bin/python3
+"""Statistics and figures of one `canefollow experiment NAME` folder.
+
+Usage: /usr/bin/python3 tools/analyze_experiment.py DIR [--no-figures] [--experiment NAME]
+
+Reads DIR/results.csv (one row per trial, segment and kind of error, written by
+apps/canefollow/experiment_command.cpp) and writes:
+  stdout            the tables
+  DIR/analysis.json the same numbers, machine-readable (non-finite numbers as null)
+  DIR/analysis.md   the same tables as a Markdown report
+  DIR/*.png         figures (unless --no-figures)
+
+What it computes depends on the experiment (inferred from the rows, or --experiment):
+  exp1   per method, subject and ground: tracking, tracking_pointfoot and tracking_self
+         errors; per segment and ground (the paper's Fig. 5D); the paper/improved ratio
+         and the project's claim; two-way repeated-measures ANOVA (terrain x ground).
+  exp2   the same tables, linear regression of the Euclidean error against speed per
+         segment, the mean Euclidean error per subject.
+  test3  the estimation errors (raw point-foot estimate against the truth) in mm and deg.
+  other  (test1, test2, anything else) means per method and kind of error.
+The paper's figures (spec/system.md section 7) are printed beside the numbers. A claim
+that fails is reported, not enforced: the exit code is 0 whenever the analysis ran, 2
+when results.csv is missing or invalid.
+
+Needs Debian's python3-numpy, python3-scipy, python3-statsmodels and python3-matplotlib.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+import numpy as np
+
+# ---------------------------------------------------------------------------------------
+# The paper's figures (spec/system.md section 7).
+PAPER = {
+    "test1": {"vx_mps": 0.107, "vy_mps": 0.105, "wz_radps": 0.246},
+    "test2": {"x_mm": 30.0, "y_mm": 14.0, "theta_deg": 4.0},
+    "test3": {"x_mm": 5.4, "y_mm": 2.4, "theta_deg": 2.1},
+    "exp1": {
+        "x_cm": 4.1,
+        "y_cm": 4.4,
+        "theta_deg": 12.9,
+        # Interaction terrain x ground (F, p) of the paper's two-way RM ANOVA.
+        "interaction": {"x": [0.52, 0.608], "y": [0.75, 0.497], "theta": [1.70, 0.231]},
+        "significant_effects": [],
+    },
+    "exp2": {
+        "per_subject_mm": [45.0, 46.3, 58.1],
+        "regression": {
+            "incline": {"r2": 0.23, "significant": False},
+            "turn": {"r2": 0.34, "significant": True, "slope_sign": -1},
+            "straight": {"r2": 0.16, "significant": False},
+        },
+    },
+}
+CLAIM_RATIO = 1.5  # the improved method's Euclidean `tracking` error at least 1.5x lower
+CLAIM_SUBJECTS = ["P1", "P2", "P3", "P4", "P5", "P6"]
+CLAIM_GROUNDS = ["asphalt", "brick"]
+ALPHA = 0.05
+TERRAINS = ["incline", "turn", "straight"]
+KINDS = ["tracking", "tracking_pointfoot", "tracking_self"]
+METHOD_ORDER = ["paper", "improved"]
+
+REQUIRED = [
+    "experiment_trial", "method", "scenario", "subject", "ground", "seed", "speed_mps",
+    "segment", "kind", "samples", "x_mean_abs_m", "y_mean_abs_m", "theta_mean_abs_deg",
+    "xy_mean_m", "x_rms_m", "y_rms_m", "theta_rms_deg", "mean_speed_mps", "left_leg_rate",
+    "right_leg_rate", "events", "realtime_factor",
+]
+TEXT = {"method", "scenario", "subject", "ground", "segment", "kind"}
+METRICS = ["x_mean_abs_m", "y_mean_abs_m", "theta_mean_abs_deg", "xy_mean_m", "x_rms_m",
+           "y_rms_m", "theta_rms_deg"]
+
+
+class InputError(Exception):
+    """results.csv is missing or invalid."""
+
+
+# ---------------------------------------------------------------------------------------
+# Reading.
+
+def parse_number(text, column, line):
+    s = text.strip()
+    if s == "" or s.lower() in ("nan", "-nan", "na", "n/a"):
+        return math.nan
+    try:
+        return float(s)
+    except ValueError:
+        raise InputError(f"line {line}, column {column}: '{text}' is not a number") from None
+
+
+def load_results(path):
+    """Rows of results.csv as dicts (numbers as float, NaN where missing). Raises InputError."""
+    if not os.path.isfile(path):
+        raise InputError(f"{path}: no such file (run `canefollow experiment NAME --out DIR` first)")
+    try:
+        with open(path, newline="") as f:
+            reader = csv.reader(f)
+            header = next(reader, None)
+            if header is None or not any(h.strip() for h in header):
+                raise InputError(f"{path}: empty file, expected a header line with the columns "
+                                 + ", ".join(REQUIRED))
+            header = [h.strip() for h in header]
+            missing = [c for c in REQUIRED if c not in header]
+            if missing:
+                raise InputError(f"{path}: missing column(s) {', '.join(missing)}; found "
+                                 f"{', '.join(header)}")
+            rows = []
+            for line, rec in enumerate(reader, start=2):
+                if not rec or all(not v.strip() for v in rec):
+                    continue
+                if len(rec) != len(header):
+                    raise InputError(f"{path}: line {line} has {len(rec)} fields, the header "
+                                     f"{len(header)}")
+                row = {}
+                for name, value in zip(header, rec):
+                    row[name] = value.strip() if name in TEXT or name not in REQUIRED else \
+                        parse_number(value, name, line)
+                # A segment the trial never reached has no samples: its errors are missing.
+                if not (row["samples"] > 0):
+                    for m in METRICS:
+                        row[m] = math.nan
+                rows.append(row)
+    except UnicodeDecodeError as e:
+        raise InputError(f"{path}: not a text CSV file ({e})") from None
+    except csv.Error as e:
+        raise InputError(f"{path}: not a valid CSV file ({e})") from None
+    return rows
+
+
+# ---------------------------------------------------------------------------------------
+# Small numeric helpers.
+
+def finite(v):
+    return v is not None and isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def fmean(values):
+    vals = [v for v in values if finite(v)]
+    return sum(vals) / len(vals) if vals else math.nan
+
+
+def fmax(values):
+    vals = [v for v in values if finite(v)]
+    return max(vals) if vals else math.nan
+
+
+def scaled(v, k):
+    return v * k if finite(v) else math.nan
+
+
+def ordered(values, order):
+    vals = sorted(set(values))
+    return [v for v in order if v in vals] + [v for v in vals if v not in order]
+
+
+def methods_of(rows):
+    return ordered([r["method"] for r in rows], METHOD_ORDER)
+
+
+def subjects_of(rows):
+    return ordered([r["subject"] for r in rows], CLAIM_SUBJECTS)
+
+
+def grounds_of(rows):
+    return ordered([r["ground"] for r in rows], CLAIM_GROUNDS)
+
+
+def segments_of(rows):
+    return ordered([r["segment"] for r in rows if r["segment"] != "overall"], TERRAINS)
+
+
+def select(rows, **eq):
+    return [r for r in rows if all(r[k] == v for k, v in eq.items())]
+
+
+def trial_id(r):
+    return (r["method"], r["scenario"], r["subject"], r["ground"], r["experiment_trial"],
+            r["seed"])
+
+
+def count_trials(rows):
+    return len({trial_id(r) for r in rows})
+
+
+def sanitize(obj):
+    """JSON-safe copy: non-finite floats become null, numpy scalars plain numbers."""
+    if isinstance(obj, dict):
+        return {str(k): sanitize(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [sanitize(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        return float(obj) if math.isfinite(obj) else None
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+# ---------------------------------------------------------------------------------------
+# Report: tables rendered as text (stdout) and Markdown.
+
+def fmt(v, digits=2):
+    if v is None:
+        return "n/a"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, (int, np.integer)):
+        return str(v)
+    if isinstance(v, (float, np.floating)):
+        if not math.isfinite(v):
+            return "n/a"
+        return f"{v:.{digits}f}"
+    return str(v)
+
+
+class Table:
+    def __init__(self, title, headers, rows, digits=2, note=""):
+        self.title, self.headers, self.digits, self.note = title, headers, digits, note
+        self.rows = [[fmt(c, self.digits) if not isinstance(c, str) else c for c in r]
+                     for r in rows]
+
+    def text(self):
+        widths = [len(h) for h in self.headers]
+        for r in self.rows:
+            widths = [max(w, len(c)) for w, c in zip(widths, r)]
+        line = lambda cells: "  ".join(c.rjust(w) if i else c.ljust(w)
+                                       for i, (c, w) in enumerate(zip(cells, widths)))
+        out = [self.title, line(self.headers), "  ".join("-" * w for w in widths)]
+        out += [line(r) for r in self.rows]
+        if self.note:
+            out.append(self.note)
+        return "\n".join(out)
+
+    def markdown(self):
+        out = [f"**{self.title}**", "", "| " + " | ".join(self.headers) + " |",
+               "|" + "|".join(["---"] + ["---:"] * (len(self.headers) - 1)) + "|"]
+        out += ["| " + " | ".join(r) + " |" for r in self.rows]
+        if self.note:
+            out += ["", self.note]
+        return "\n".join(out)
+
+
+class Report:
+    def __init__(self):
+        self.items = []  # ("h", text) | ("p", text) | ("t", Table)
+
+    def heading(self, text):
+        self.items.append(("h", text))
+
+    def para(self, text):
+        self.items.append(("p", text))
+
+    def table(self, table):
+        self.items.append(("t", table))
+
+    def text(self):
+        out = []
+        for kind, item in self.items:
+            if kind == "h":
+                out += ["", item, "=" * len(item)]
+            elif kind == "p":
+                out += ["", item]
+            else:
+                out += ["", item.text()]
+        return "\n".join(out).lstrip("\n") + "\n"
+
+    def markdown(self, title):
+        out = [f"# {title}"]
+        for kind, item in self.items:
+            if kind == "h":
+                out += ["", f"## {item}"]
+            elif kind == "p":
+                out += ["", item]
+            else:
+                out += ["", item.markdown()]
+        return "\n".join(out) + "\n"
+
+
+# ---------------------------------------------------------------------------------------
+# Statistics.
+
+def cell_means(rows, kind, segment, keys=("method", "subject", "ground")):
+    """{key tuple: {metric: mean over trials}} for one kind and segment (trials averaged)."""
+    groups = {}
+    for r in select(rows, kind=kind, segment=segment):
+        groups.setdefault(tuple(r[k] for k in keys), []).append(r)
+    out = {}
+    for key, rs in groups.items():
+        out[key] = {m: fmean([r[m] for r in rs]) for m in METRICS}
+        out[key]["trials"] = len(rs)
+    return out
+
+
+def error_tables(rows):
+    """Per method: per (subject, ground) the overall errors of every kind (cm, deg)."""
+    result = {}
+    for method in methods_of(rows):
+        mrows = select(rows, method=method)
+        cells = []
+        for subject in subjects_of(mrows):
+            for ground in grounds_of(mrows):
+                if not select(mrows, subject=subject, ground=ground):
+                    continue
+                cell = {"subject": subject, "ground": ground}
+                for kind in KINDS:
+                    c = cell_means(select(mrows, subject=subject, ground=ground), kind,
+                                   "overall").get((method, subject, ground))
+                    cell[kind] = errors_cm(c)
+                cells.append(cell)
+        summary = {}
+        for kind in KINDS:
+            summary[kind] = {
+                "mean": {k: fmean([c[kind][k] for c in cells]) for k in ERR_KEYS},
+                "max": {k: fmax([c[kind][k] for c in cells]) for k in ERR_KEYS},
+            }
+        result[method] = {"cells": cells, "summary": summary}
+    return result
+
+
+ERR_KEYS = ["x_cm", "y_cm", "theta_deg", "xy_cm"]
+
+
+def errors_cm(c):
+    if c is None:
+        return {k: math.nan for k in ERR_KEYS} | {"trials": 0}
+    return {"x_cm": scaled(c["x_mean_abs_m"], 100), "y_cm": scaled(c["y_mean_abs_m"], 100),
+            "theta_deg": c["theta_mean_abs_deg"], "xy_cm": scaled(c["xy_mean_m"], 100),
+            "trials": c["trials"]}
+
+
+def segment_tables(rows):
+    """Per method, per (segment, ground): the mean over subjects of the per-subject means
+    (trials averaged first), as the paper's Fig. 5D; and whether the paper's bounds hold."""
+    result = {}
+    bounds = PAPER["exp1"]
+    for method in methods_of(rows):
+        mrows = select(rows, method=method)
+        cells = []
+        for segment in segments_of(mrows):
+            for ground in grounds_of(mrows):
+                cell = {"segment": segment, "ground": ground}
+                for kind in KINDS:
+                    cm = cell_means(select(mrows, ground=ground), kind, segment)
+                    per_subject = [errors_cm(v) for v in cm.values()]
+                    cell[kind] = {k: fmean([p[k] for p in per_subject]) for k in ERR_KEYS}
+                    cell[kind]["subjects"] = sum(1 for p in per_subject if finite(p["xy_cm"]))
+                cells.append(cell)
+        worst = {k: fmax([c["tracking_self"][k] for c in cells]) for k in ERR_KEYS}
+        within = {
+            "x": finite(worst["x_cm"]) and worst["x_cm"] < bounds["x_cm"],
+            "y": finite(worst["y_cm"]) and worst["y_cm"] < bounds["y_cm"],
+            "theta": finite(worst["theta_deg"]) and worst["theta_deg"] < bounds["theta_deg"],
+        }
+        result[method] = {"cells": cells, "worst_tracking_self": worst,
+                          "within_paper_bounds": within}
+    return result
+
+
+def claim(rows, experiment):
+    """Ratio paper/improved of the mean Euclidean `tracking` error per subject and ground,
+    and the project's claim (>= 1.5x lower everywhere, theta no worse)."""
+    methods = methods_of(rows)
+    out = {"ratio_required": CLAIM_RATIO, "cells": [], "holds": None, "reason": ""}
+    if "paper" not in methods or "improved" not in methods:
+        out["reason"] = "needs both methods (paper and improved) in results.csv"
+        return out
+    cm = cell_means(rows, "tracking", "overall")
+    for subject in subjects_of(rows):
+        for ground in grounds_of(rows):
+            p, i = cm.get(("paper", subject, ground)), cm.get(("improved", subject, ground))
+            if p is None or i is None:
+                continue
+            ratio = (p["xy_mean_m"] / i["xy_mean_m"]
+                     if finite(p["xy_mean_m"]) and finite(i["xy_mean_m"]) and i["xy_mean_m"] > 0
+                     else math.nan)
+            theta_ok = (finite(p["theta_mean_abs_deg"]) and finite(i["theta_mean_abs_deg"])
+                        and i["theta_mean_abs_deg"] <= p["theta_mean_abs_deg"])
+            out["cells"].append({
+                "subject": subject, "ground": ground,
+                "paper_xy_cm": scaled(p["xy_mean_m"], 100),
+                "improved_xy_cm": scaled(i["xy_mean_m"], 100), "ratio": ratio,
+                "paper_theta_deg": p["theta_mean_abs_deg"],
+                "improved_theta_deg": i["theta_mean_abs_deg"],
+                "ratio_ok": finite(ratio) and ratio >= CLAIM_RATIO, "theta_ok": theta_ok,
+            })
+    cells = out["cells"]
+    if not cells:
+        out["reason"] = "no subject and ground with a finite tracking error for both methods"
+        return out
+    failing = [f"{c['subject']} {c['ground']}" for c in cells
+               if not (c["ratio_ok"] and c["theta_ok"])]
+    out["min_ratio"] = fmin_ratio = min((c["ratio"] for c in cells if finite(c["ratio"])),
+                                        default=math.nan)
+    out["failing"] = failing
+    present = {(c["subject"], c["ground"]) for c in cells}
+    if experiment == "exp1":
+        absent = [f"{s} {g}" for s in CLAIM_SUBJECTS for g in CLAIM_GROUNDS if (s, g) not in present]
+    else:
+        absent = []
+    out["absent"] = absent
+    out["holds"] = not failing and not absent
+    if failing:
+        out["reason"] = f"fails for {', '.join(failing)} (lowest ratio {fmt(fmin_ratio)})"
+    elif absent:
+        out["reason"] = f"not evaluable for {', '.join(absent)} (no data)"
+    else:
+        scope = ("every subject P1..P6 on both grounds" if experiment == "exp1"
+                 else "every subject and ground present")
+        out["reason"] = f"holds for {scope} (lowest ratio {fmt(fmin_ratio)})"
+    return out
+
+
+def rm_anova(rows, method, kind, depvar):
+    """Two-way repeated-measures ANOVA of one error, subject the repeated unit, within
+    factors terrain (segment) and ground; trials averaged per cell. Falls back to a one-way
+    design when only one factor has two levels; subjects lacking a cell are dropped."""
+    res = {"method": method, "kind": kind, "depvar": depvar, "effects": {}, "subjects": [],
+           "reason": ""}
+    groups = {}
+    for r in select(rows, method=method, kind=kind):
+        if r["segment"] not in TERRAINS or not finite(r[depvar]):
+            continue
+        groups.setdefault((r["subject"], r["segment"], r["ground"]), []).append(r[depvar])
+    cells = {k: sum(v) / len(v) for k, v in groups.items()}
+    terrains = [t for t in TERRAINS if any(k[1] == t for k in cells)]
+    grounds = ordered([k[2] for k in cells], CLAIM_GROUNDS)
+    subjects = ordered([k[0] for k in cells], CLAIM_SUBJECTS)
+    complete = [s for s in subjects
+                if all((s, t, g) in cells for t in terrains for g in grounds)]
+    res["subjects"] = complete
+    res["levels"] = {"terrain": terrains, "ground": grounds}
+    factors = [f for f, lv in (("terrain", terrains), ("ground", grounds)) if len(lv) >= 2]
+    res["factors"] = factors
+    if not factors:
+        res["reason"] = "needs two levels of terrain or ground"
+        return res
+    if len(complete) < 2:
+        res["reason"] = (f"needs at least 2 subjects with every cell "
+                         f"({len(terrains)} terrains x {len(grounds)} grounds); have {len(complete)}")
+        return res
+    try:
+        import pandas as pd
+        from statsmodels.stats.anova import AnovaRM
+    except ImportError as e:
+        res["reason"] = f"statsmodels unavailable ({e}); apt-get install python3-statsmodels"
+        return res
+    data = [{"subject": s, "terrain": t, "ground": g, "value": cells[(s, t, g)]}
+            for s in complete for t in terrains for g in grounds]
+    df = pd.DataFrame(data)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        try:
+            table = AnovaRM(df, "value", "subject", within=factors,
+                            aggregate_func="mean").fit().anova_table
+        except Exception as e:  # singular designs and the like: report, do not crash
+            res["reason"] = f"AnovaRM failed: {e}"
+            return res
+    for name, r in table.iterrows():
+        key = name.replace(":", " x ")
+        p = float(r["Pr > F"])
+        res["effects"][key] = {"F": float(r["F Value"]), "df_num": float(r["Num DF"]),
+                               "df_den": float(r["Den DF"]), "p": p,
+                               "significant": finite(p) and p < ALPHA}
+    return res
+
+
+def anovas(rows):
+    out = []
+    for method in methods_of(rows):
+        for kind in ("tracking_self", "tracking"):
+            for depvar in ("xy_mean_m", "x_mean_abs_m", "y_mean_abs_m", "theta_mean_abs_deg"):
+                out.append(rm_anova(rows, method, kind, depvar))
+    return out
+
+
+def regression(points):
+    """linregress of error (mm) against speed (m/s): slope, intercept, R^2, p."""
+    pts = [(s, e) for s, e in points if finite(s) and finite(e)]
+    res = {"n": len(pts), "slope_mm_per_mps": math.nan, "intercept_mm": math.nan,
+           "r2": math.nan, "p": math.nan, "significant": False, "reason": ""}
+    if len(pts) < 3:
+        res["reason"] = f"needs at least 3 points, have {len(pts)}"
+        return res
+    x = np.array([p[0] for p in pts])
+    y = np.array([p[1] for p in pts])
+    if np.ptp(x) <= 0:
+        res["reason"] = "all speeds equal"
+        return res
+    from scipy import stats
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lr = stats.linregress(x, y)
+    res.update({"slope_mm_per_mps": float(lr.slope), "intercept_mm": float(lr.intercept),
+                "r2": float(lr.rvalue) ** 2 if finite(float(lr.rvalue)) else math.nan,
+                "p": float(lr.pvalue)})
+    res["significant"] = finite(res["p"]) and res["p"] < ALPHA
+    return res
+
+
+def speed_regressions(rows):
+    out = {}
+    for method in methods_of(rows):
+        out[method] = {}
+        for kind in ("tracking_self", "tracking"):
+            out[method][kind] = {}
+            for segment in segments_of(rows) + ["overall"]:
+                rs = select(rows, method=method, kind=kind, segment=segment)
+                res = regression([(r["speed_mps"], scaled(r["xy_mean_m"], 1000)) for r in rs])
+                out[method][kind][segment] = res
+    return out
+
+
+def per_subject_euclidean(rows):
+    """Mean Euclidean error (mm) per subject over all speeds (Experiment 2)."""
+    out = {}
+    for method in methods_of(rows):
+        out[method] = {}
+        for kind in ("tracking_self", "tracking"):
+            per = {}
+            for subject in subjects_of(rows):
+                rs = select(rows, method=method, kind=kind, segment="overall", subject=subject)
+                per[subject] = {"xy_mm": fmean([scaled(r["xy_mean_m"], 1000) for r in rs]),
+                                "trials": len(rs)}
+            out[method][kind] = per
+    return out
+
+
+def estimation(rows):
+    """Test 3: the raw point-foot estimate against the true point-foot pose (mm, deg)."""
+    out = {}
+    for method in methods_of(rows):
+        rs = select(rows, method=method, kind="estimation", segment="overall")
+        trials = [{"trial": int(r["experiment_trial"]) if finite(r["experiment_trial"]) else None,
+                   "seed": r["seed"], "x_mm": scaled(r["x_mean_abs_m"], 1000),
+                   "y_mm": scaled(r["y_mean_abs_m"], 1000), "theta_deg": r["theta_mean_abs_deg"],
+                   "xy_mm": scaled(r["xy_mean_m"], 1000), "samples": r["samples"]} for r in rs]
+        keys = ["x_mm", "y_mm", "theta_deg", "xy_mm"]
+        mean = {k: fmean([t[k] for t in trials]) for k in keys}
+        worst = {k: fmax([t[k] for t in trials]) for k in keys}
+        b = PAPER["test3"]
+        within = {"x": finite(worst["x_mm"]) and worst["x_mm"] < b["x_mm"],
+                  "y": finite(worst["y_mm"]) and worst["y_mm"] < b["y_mm"],
+                  "theta": finite(worst["theta_deg"]) and worst["theta_deg"] < b["theta_deg"]}
+        out[method] = {"trials": trials, "mean": mean, "max": worst, "within_paper_bounds": within}
+    return out
+
+
+def overview(rows):
+    """Means per method and kind over all trials (overall segment): the generic summary."""
+    out = {}
+    for method in methods_of(rows):
+        mrows = select(rows, method=method)
+        out[method] = {"trials": count_trials(mrows), "kinds": {}}
+        for kind in ordered([r["kind"] for r in mrows], KINDS + ["estimation"]):
+            rs = select(mrows, kind=kind, segment="overall")
+            if not rs:
+                continue
+            out[method]["kinds"][kind] = {
+                "trials": len(rs),
+                "x_mm": fmean([scaled(r["x_mean_abs_m"], 1000) for r in rs]),
+                "y_mm": fmean([scaled(r["y_mean_abs_m"], 1000) for r in rs]),
+                "theta_deg": fmean([r["theta_mean_abs_deg"] for r in rs]),
+                "xy_mm": fmean([scaled(r["xy_mean_m"], 1000) for r in rs]),
+                "x_rms_mm": fmean([scaled(r["x_rms_m"], 1000) for r in rs]),
+                "y_rms_mm": fmean([scaled(r["y_rms_m"], 1000) for r in rs]),
+                "theta_rms_deg": fmean([r["theta_rms_deg"] for r in rs]),
+            }
+        one = {}
+        for r in mrows:  # one row per trial for the trial-wide columns
+            one.setdefault(trial_id(r), r)
+        trials = list(one.values())
+        out[method]["mean_speed_mps"] = fmean([r["mean_speed_mps"] for r in trials])
+        out[method]["left_leg_rate"] = fmean([r["left_leg_rate"] for r in trials])
+        out[method]["right_leg_rate"] = fmean([r["right_leg_rate"] for r in trials])
+        out[method]["events"] = fmean([r["events"] for r in trials])
+        out[method]["realtime_factor"] = fmean([r["realtime_factor"] for r in trials])
+    return out
+
+
+def infer_experiment(rows):
+    scenarios = {r["scenario"] for r in rows}
+    if scenarios == {"bench-velocity"}:
+        return "test1"
+    if scenarios == {"bench-tag"}:
+        return "test2"
+    if scenarios == {"bench-detect"}:
+        return "test3"
+    if scenarios == {"paper-path"}:
+        grounds = {r["ground"] for r in rows}
+        speeds = {}
+        for r in rows:
+            speeds.setdefault(r["subject"], set()).add(r["speed_mps"])
+        if grounds == {"asphalt"} and speeds and max(len(s) for s in speeds.values()) >= 3 and \
+                not {r["subject"] for r in rows} - {"P1", "P3", "P6"}:
+            return "exp2"
+        return "exp1"
+    return "other"
+
+
+# ---------------------------------------------------------------------------------------
+# Tables.
+
+def add_error_tables(report, etab):
+    b = PAPER["exp1"]
+    for method, m in etab.items():
+        headers = ["subject", "ground"]
+        for kind in KINDS:
+            short = {"tracking": "trk", "tracking_pointfoot": "pf", "tracking_self": "self"}[kind]
+            headers += [f"{short} x", f"{short} y", f"{short} th", f"{short} xy"]
+        rows = []
+        for c in m["cells"]:
+            row = [c["subject"], c["ground"]]
+            for kind in KINDS:
+                row += [c[kind][k] for k in ERR_KEYS]
+            rows.append(row)
+        for label in ("mean", "max"):
+            row = [label, "all"]
+            for kind in KINDS:
+                row += [m["summary"][kind][label][k] for k in ERR_KEYS]
+            rows.append(row)
+        paper_row = ["paper", "(bound)"] + ["", "", "", ""] * 2 + \
+            [f"<{b['x_cm']}", f"<{b['y_cm']}", f"<{b['theta_deg']}", ""]
+        rows.append(paper_row)
+        report.table(Table(
+            f"{method}: mean absolute error per subject and ground, whole path, trials averaged "
+            "(x, y, xy in cm; th in deg)", headers, rows,
+            note="trk: against the true body pose (headline); pf: against the true point-foot "
+                 "pose; self: against the robot's own estimate (what the paper measured "
+                 "outdoors, so the paper's bounds are set under it)."))
+
+
+def add_segment_tables(report, stab):
+    b = PAPER["exp1"]
+    for method, m in stab.items():
+        headers = ["segment", "ground", "subj", "self x", "self y", "self th", "self xy",
+                   "trk x", "trk y", "trk th", "trk xy"]
+        rows = []
+        for c in m["cells"]:
+            s, t = c["tracking_self"], c["tracking"]
+            rows.append([c["segment"], c["ground"], s["subjects"], s["x_cm"], s["y_cm"],
+                         s["theta_deg"], s["xy_cm"], t["x_cm"], t["y_cm"], t["theta_deg"],
+                         t["xy_cm"]])
+        w = m["worst_tracking_self"]
+        rows.append(["worst", "", "", w["x_cm"], w["y_cm"], w["theta_deg"], w["xy_cm"],
+                     "", "", "", ""])
+        rows.append(["paper", "(bound)", "", f"<{b['x_cm']}", f"<{b['y_cm']}",
+                     f"<{b['theta_deg']}", "", "", "", "", ""])
+        within = m["within_paper_bounds"]
+        verdict = ", ".join(f"{k} {'within' if v else 'OUTSIDE'}" for k, v in within.items())
+        report.table(Table(
+            f"{method}: mean over subjects per segment and ground (the paper's Fig. 5D; cm, deg)",
+            headers, rows, note=f"tracking_self against the paper's bounds: {verdict}."))
+
+
+def add_claim_table(report, cl):
+    rows = [[c["subject"], c["ground"], c["paper_xy_cm"], c["improved_xy_cm"], c["ratio"],
+             c["paper_theta_deg"], c["improved_theta_deg"],
+             "ok" if c["ratio_ok"] and c["theta_ok"] else
+             ("ratio < %.1f" % CLAIM_RATIO if not c["ratio_ok"] else "theta worse")]
+            for c in cl["cells"]]
+    verdict = {True: "HOLDS", False: "DOES NOT HOLD", None: "NOT EVALUABLE"}[cl["holds"]]
+    report.table(Table(
+        "Ratio paper/improved of the mean Euclidean `tracking` error (cm, deg)",
+        ["subject", "ground", "paper xy", "improved xy", "ratio", "paper th", "improved th",
+         "verdict"], rows,
+        note=f"Claim (improved at least {CLAIM_RATIO}x lower for every subject and ground, "
+             f"theta no worse): {verdict}: {cl['reason']}."))
+
+
+def add_anova_tables(report, results):
+    rows = []
+    for a in results:
+        if not a["effects"]:
+            rows.append([a["method"], a["kind"], a["depvar"], "-", "", "", "", "",
+                         "not computed: " + a["reason"]])
+            continue
+        for eff, e in a["effects"].items():
+            rows.append([a["method"], a["kind"], a["depvar"], eff, e["F"],
+                         f"{e['df_num']:.0f}, {e['df_den']:.0f}", e["p"], len(a["subjects"]),
+                         "significant" if e["significant"] else "n.s."])
+    ip = PAPER["exp1"]["interaction"]
+    report.table(Table(
+        "Two-way repeated-measures ANOVA (subject repeated; terrain x ground; trials averaged "
+        "per cell)", ["method", "kind", "error", "effect", "F", "df", "p", "n subj", "at 0.05"],
+        rows, digits=3,
+        note="Paper: no significant effect of terrain or ground; interaction "
+             f"|emx| F={ip['x'][0]}, p={ip['x'][1]}; |emy| F={ip['y'][0]}, p={ip['y'][1]}; "
+             f"|emtheta| F={ip['theta'][0]}, p={ip['theta'][1]}. Sphericity is not tested "
+             "(the paper ran Mauchly's test)."))
+
+
+def add_regression_tables(report, reg):
+    paper = PAPER["exp2"]["regression"]
+    rows = []
+    for method, kinds in reg.items():
+        for kind, segs in kinds.items():
+            for segment, r in segs.items():
+                pr = paper.get(segment)
+                pref = (f"R2 {pr['r2']}, " + ("p < 0.05" if pr["significant"] else "p > 0.05")
+                        if pr else "")
+                rows.append([method, kind, segment, r["n"], r["slope_mm_per_mps"],
+                             r["intercept_mm"], r["r2"], r["p"],
+                             ("significant" if r["significant"] else "n.s.") if not r["reason"]
+                             else r["reason"], pref])
+    report.table(Table(
+        "Linear regression of the Euclidean error (mm) against the walking speed (m/s)",
+        ["method", "kind", "segment", "n", "slope", "intercept", "R2", "p", "at 0.05", "paper"],
+        rows, digits=3,
+        note="Slope in mm per m/s. Paper: incline and straight not significant, turn "
+             "significant with the error decreasing with speed."))
+
+
+def add_per_subject_table(report, per):
+    paper = PAPER["exp2"]["per_subject_mm"]
+    rows = []
+    for method, kinds in per.items():
+        for kind, subj in kinds.items():
+            vals = [v["xy_mm"] for v in subj.values()]
+            rows.append([method, kind] + [f"{fmt(v['xy_mm'], 1)} ({v['trials']})"
+                                          for v in subj.values()] +
+                        [fmt(fmean(vals), 1)])
+    subjects = list(next(iter(next(iter(per.values())).values())).keys()) if per else []
+    report.table(Table(
+        "Mean Euclidean error per subject over all speeds (mm; trials in brackets)",
+        ["method", "kind"] + subjects + ["mean"], rows,
+        note=f"Paper (its own cameras, i.e. tracking_self): {paper[0]}, {paper[1]} and "
+             f"{paper[2]} mm for its three subjects (the paper's labelling of them is "
+             f"inconsistent), mean {fmt(sum(paper) / 3, 1)} mm."))
+
+
+def add_estimation_table(report, est):
+    b = PAPER["test3"]
+    rows = []
+    for method, m in est.items():
+        for t in m["trials"]:
+            rows.append([method, f"trial {t['trial']}", t["x_mm"], t["y_mm"], t["theta_deg"],
+                         t["xy_mm"]])
+        rows.append([method, "mean", m["mean"]["x_mm"], m["mean"]["y_mm"],
+                     m["mean"]["theta_deg"], m["mean"]["xy_mm"]])
+        rows.append([method, "max", m["max"]["x_mm"], m["max"]["y_mm"], m["max"]["theta_deg"],
+                     m["max"]["xy_mm"]])
+    rows.append(["paper", "(bound)", f"<{b['x_mm']}", f"<{b['y_mm']}", f"<{b['theta_deg']}", ""])
+    verdicts = "; ".join(
+        f"{method}: " + ", ".join(f"{k} {'within' if v else 'OUTSIDE'}"
+                                  for k, v in m["within_paper_bounds"].items())
+        for method, m in est.items())
+    report.table(Table(
+        "Test 3: raw point-foot estimate against the true point-foot pose (mean abs, mm, deg)",
+        ["method", "trial", "x", "y", "theta", "xy"], rows,
+        note=f"Worst trial against the paper's bounds: {verdicts}."))
+
+
+def add_overview_table(report, ov, experiment):
+    rows = []
+    for method, m in ov.items():
+        for kind, k in m["kinds"].items():
+            rows.append([method, kind, k["trials"], k["x_mm"], k["y_mm"], k["theta_deg"],
+                         k["xy_mm"], k["x_rms_mm"], k["y_rms_mm"], k["theta_rms_deg"]])
+    note = ""
+    if experiment == "test2":
+        b = PAPER["test2"]
+        note = (f"Paper Test 2 (fixed tag, motion capture): x < {b['x_mm']:.0f} mm, "
+                f"y < {b['y_mm']:.0f} mm, angle < {b['theta_deg']:.0f} deg.")
+    elif experiment == "test1":
+        b = PAPER["test1"]
+        note = ("Test 1 scores the base's velocity tracking, which results.csv does not carry "
+                "(its following errors are n/a); see the trial's summary.json (run with "
+                f"--keep-logs). Paper, worst case 1.5 m/s at 0.5 Hz: {b['vx_mps']} m/s (x), "
+                f"{b['vy_mps']} m/s (y), {b['wz_radps']} rad/s (rotation).")
+    report.table(Table("Means per method and kind over all trials, whole run (mm, deg)",
+                       ["method", "kind", "trials", "x", "y", "theta", "xy", "x rms", "y rms",
+                        "theta rms"], rows, digits=1, note=note))
+    rows = [[method, m["trials"], m["mean_speed_mps"], m["left_leg_rate"], m["right_leg_rate"],
+             m["events"], m["realtime_factor"]] for method, m in ov.items()]
+    report.table(Table("Per trial, averaged", ["method", "trials", "speed m/s", "left seen",
+                                                "right seen", "events", "x real time"], rows))
+
+
+# ---------------------------------------------------------------------------------------
+# Figures.
+
+COLORS = {"paper": "tab:orange", "improved": "tab:blue"}
+
+
+def color(method):
+    return COLORS.get(method, "tab:gray")
+
+
+def figure_exp1_bars(rows, out_dir, kind):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    methods = methods_of(rows)
+    subjects = subjects_of(rows)
+    segments = segments_of(rows)
+    grounds = grounds_of(rows)
+    cols = [(s, g) for s in segments for g in grounds]
+    if not cols or not subjects:
+        return None
+    metrics = [("x_mean_abs_m", 100, "|x| (cm)", PAPER["exp1"]["x_cm"]),
+               ("y_mean_abs_m", 100, "|y| (cm)", PAPER["exp1"]["y_cm"]),
+               ("theta_mean_abs_deg", 1, "|theta| (deg)", PAPER["exp1"]["theta_deg"])]
+    fig, axes = plt.subplots(3, len(cols), figsize=(2.6 * len(cols) + 1, 8), sharey="row",
+                             squeeze=False)
+    width = 0.8 / max(1, len(methods))
+    xs = np.arange(len(subjects))
+    for j, (segment, ground) in enumerate(cols):
+        groups = {}
+        for r in select(rows, kind=kind, segment=segment, ground=ground):
+            groups.setdefault((r["method"], r["subject"]), []).append(r)
+        for i, (metric, k, label, bound) in enumerate(metrics):
+            ax = axes[i][j]
+            for mi, method in enumerate(methods):
+                vals, errs = [], []
+                for s in subjects:
+                    v = [scaled(r[metric], k) for r in groups.get((method, s), [])]
+                    v = [x for x in v if finite(x)]
+                    vals.append(np.mean(v) if v else np.nan)
+                    errs.append(np.std(v) / math.sqrt(len(v)) if len(v) > 1 else 0.0)
+                ax.bar(xs + (mi - (len(methods) - 1) / 2) * width, vals, width, yerr=errs,
+                       color=color(method), label=method, capsize=2)
+            ax.axhline(bound, color="k", ls="--", lw=1,
+                       label="paper bound" if (i, j) == (0, 0) else None)
+            ax.set_xticks(xs)
+            ax.set_xticklabels(subjects, fontsize=8)
+            ax.grid(axis="y", alpha=0.3)
+            if i == 0:
+                ax.set_title(f"{segment}, {ground}", fontsize=10)
+            if j == 0:
+                ax.set_ylabel(label)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper right", ncol=len(labels), fontsize=9)
+    what = {"tracking_self": "against the robot's own estimate (what the paper measured)",
+            "tracking": "against the true body pose",
+            "tracking_pointfoot": "against the true point-foot pose"}[kind]
+    fig.suptitle(f"Experiment 1: mean absolute following error per subject, {kind} ({what}); "
+                 "bars: trial mean, whiskers: s.e.", fontsize=10, x=0.01, ha="left")
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    path = os.path.join(out_dir, f"exp1_errors_{kind}.png")
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def figure_ratio(cl, out_dir, name):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    cells = cl["cells"]
+    if not cells:
+        return None
+    grounds = ordered([c["ground"] for c in cells], CLAIM_GROUNDS)
+    subjects = ordered([c["subject"] for c in cells], CLAIM_SUBJECTS)
+    fig, ax = plt.subplots(figsize=(max(5, 1.1 * len(subjects) + 2), 4))
+    width = 0.8 / len(grounds)
+    xs = np.arange(len(subjects))
+    shades = ["tab:blue", "tab:green", "tab:purple", "tab:red"]
+    for gi, ground in enumerate(grounds):
+        vals = []
+        for s in subjects:
+            c = [c for c in cells if c["subject"] == s and c["ground"] == ground]
+            vals.append(c[0]["ratio"] if c and finite(c[0]["ratio"]) else np.nan)
+        ax.bar(xs + (gi - (len(grounds) - 1) / 2) * width, vals, width, label=ground,
+               color=shades[gi % len(shades)])
+    ax.axhline(CLAIM_RATIO, color="k", ls="--", lw=1, label=f"claim: {CLAIM_RATIO}x")
+    ax.axhline(1.0, color="gray", ls=":", lw=1)
+    ax.set_xticks(xs)
+    ax.set_xticklabels(subjects)
+    ax.set_ylabel("paper / improved, mean |xy| (tracking)")
+    verdict = {True: "holds", False: "does not hold", None: "not evaluable"}[cl["holds"]]
+    ax.set_title(f"{name}: how much lower the improved method's body-tracking error is "
+                 f"(claim {verdict})", fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    path = os.path.join(out_dir, f"{name}_ratio.png")
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def figure_exp2(rows, reg, out_dir, kind):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    segments = segments_of(rows) + ["overall"]
+    methods = methods_of(rows)
+    subjects = subjects_of(rows)
+    markers = ["o", "s", "^", "D", "v", "P"]
+    fig, axes = plt.subplots(1, len(segments), figsize=(3.6 * len(segments), 4), sharey=True,
+                             squeeze=False)
+    for j, segment in enumerate(segments):
+        ax = axes[0][j]
+        for method in methods:
+            for si, s in enumerate(subjects):
+                rs = select(rows, method=method, kind=kind, segment=segment, subject=s)
+                ax.scatter([r["speed_mps"] for r in rs],
+                           [scaled(r["xy_mean_m"], 1000) for r in rs], color=color(method),
+                           marker=markers[si % len(markers)], s=22,
+                           label=f"{method} {s}" if j == 0 else None)
+            r = reg.get(method, {}).get(kind, {}).get(segment)
+            if r and finite(r["slope_mm_per_mps"]):
+                sp = [x["speed_mps"] for x in select(rows, method=method, kind=kind,
+                                                      segment=segment) if finite(x["speed_mps"])]
+                xl = np.array([min(sp), max(sp)])
+                ax.plot(xl, r["intercept_mm"] + r["slope_mm_per_mps"] * xl, color=color(method),
+                        lw=1.5, label=f"{method} fit" if j == 0 else None)
+                ax.text(0.02, 0.97 - 0.07 * methods.index(method),
+                        f"{method}: R2 {r['r2']:.2f}, p {r['p']:.3f}", transform=ax.transAxes,
+                        fontsize=7, va="top", color=color(method))
+        ax.set_title(segment)
+        ax.set_xlabel("walking speed (m/s)")
+        ax.grid(alpha=0.3)
+        if j == 0:
+            ax.set_ylabel(f"mean Euclidean error, {kind} (mm)")
+    fig.legend(loc="lower center", ncol=min(8, 2 * len(subjects) + 2), fontsize=7)
+    fig.suptitle(f"Experiment 2: error against speed per segment ({kind})", fontsize=10)
+    fig.tight_layout(rect=(0, 0.1, 1, 0.95))
+    path = os.path.join(out_dir, f"exp2_speed_error_{kind}.png")
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def figures(experiment, rows, results, out_dir):
+    paths = []
+    if experiment in ("exp1", "exp2"):
+        if experiment == "exp1":
+            for kind in ("tracking_self", "tracking"):
+                paths.append(figure_exp1_bars(rows, out_dir, kind))
+        else:
+            for kind in ("tracking_self", "tracking"):
+                paths.append(figure_exp2(rows, results["regression"], out_dir, kind))
+        paths.append(figure_ratio(results["claim"], out_dir, experiment))
+    return [p for p in paths if p]
+
+
+# ---------------------------------------------------------------------------------------
+# Main.
+
+TITLES = {"exp1": "Experiment 1: outdoor following, P1..P6, asphalt and brick",
+          "exp2": "Experiment 2: speed against error, P1, P3, P6",
+          "test1": "Test 1: velocity tracking of the base",
+          "test2": "Test 2: following a fixed tag",
+          "test3": "Test 3: detection against the truth, robot standing",
+          "other": "Experiment"}
+
+
+def analyze(rows, experiment):
+    """All the numbers (a dict) and the report for one experiment's rows."""
+    report = Report()
+    results = {"experiment": experiment, "rows": len(rows), "trials": count_trials(rows),
+               "methods": methods_of(rows), "paper": PAPER.get(experiment, {}),
+               "ratio_required": CLAIM_RATIO}
+    report.para(f"{len(rows)} rows, {results['trials']} trials, methods: "
+                f"{', '.join(results['methods']) or 'none'}.")
+    if not rows:
+        report.para("results.csv has no rows (every trial failed, or none ran): nothing to "
+                    "analyse.")
+        return results, report
+    results["overview"] = overview(rows)
+    if experiment in ("exp1", "exp2"):
+        report.heading("Following errors")
+        results["errors"] = error_tables(rows)
+        add_error_tables(report, results["errors"])
+        results["segments"] = segment_tables(rows)
+        add_segment_tables(report, results["segments"])
+        report.heading("The project's claim")
+        results["claim"] = claim(rows, experiment)
+        if results["claim"]["cells"]:
+            add_claim_table(report, results["claim"])
+        else:
+            report.para(f"Claim not evaluable: {results['claim']['reason']}.")
+        if experiment == "exp1":
+            report.heading("Effect of terrain and ground")
+            results["anova"] = anovas(rows)
+            add_anova_tables(report, results["anova"])
+        else:
+            report.heading("Effect of speed")
+            results["regression"] = speed_regressions(rows)
+            add_regression_tables(report, results["regression"])
+            results["per_subject"] = per_subject_euclidean(rows)
+            add_per_subject_table(report, results["per_subject"])
+    elif experiment == "test3":
+        report.heading("Estimation accuracy")
+        results["estimation"] = estimation(rows)
+        add_estimation_table(report, results["estimation"])
+    report.heading("Overview")
+    add_overview_table(report, results["overview"], experiment)
+    return results, report
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("dir", help="experiment folder holding results.csv (or the CSV itself)")
+    ap.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    ap.add_argument("--experiment", choices=["exp1", "exp2", "test1", "test2", "test3", "other"],
+                    help="the experiment (default: inferred from the rows)")
+    args = ap.parse_args(argv)
+    path = args.dir
+    if os.path.isdir(path):
+        out_dir, csv_path = path, os.path.join(path, "results.csv")
+    else:
+        out_dir, csv_path = os.path.dirname(path) or ".", path
+    try:
+        rows = load_results(csv_path)
+    except InputError as e:
+        print(f"analyze_experiment: error: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        print(f"analyze_experiment: error: {csv_path}: {e}", file=sys.stderr)
+        return 2
+    experiment = args.experiment or infer_experiment(rows)
+    results, report = analyze(rows, experiment)
+    title = TITLES.get(experiment, experiment)
+    results["source"] = os.path.abspath(csv_path)
+    if not args.no_figures and rows:
+        try:
+            results["figures"] = [os.path.basename(p)
+                                  for p in figures(experiment, rows, results, out_dir)]
+        except Exception as e:  # a figure must not hide the numbers
+            print(f"analyze_experiment: warning: figures failed: {e}", file=sys.stderr)
+            results["figures"] = []
+        if results["figures"]:
+            report.para("Figures: " + ", ".join(results["figures"]) + ".")
+    text = report.text()
+    print(f"{title}\n{'#' * len(title)}\n\n{text}", end="")
+    with open(os.path.join(out_dir, "analysis.json"), "w") as f:
+        json.dump(sanitize(results), f, indent=1, allow_nan=False)
+        f.write("\n")
+    md = report.markdown(title)
+    if results.get("figures"):
+        md += "\n" + "\n".join(f"![{p}]({p})" for p in results["figures"]) + "\n"
+    with open(os.path.join(out_dir, "analysis.md"), "w") as f:
+        f.write(md)
+    print(f"\n  analysis: {os.path.abspath(os.path.join(out_dir, 'analysis.md'))}, analysis.json")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
