@@ -11,3 +11,15 @@ target_link_libraries(cf_app PUBLIC canefollow::runtime canefollow::sim canefoll
 add_executable(canefollow main.cpp)
 target_compile_options(canefollow PRIVATE ${CANEFOLLOW_WARNINGS})
 target_link_libraries(canefollow PRIVATE cf_app)
+
+# End-to-end tests of the program (apps/canefollow/test): the command line, the output folder,
+# safety in the loop, the improved method's claim; image mode against geometric is "slow".
+set(CANEFOLLOW_E2E_TMP ${CMAKE_CURRENT_BINARY_DIR}/e2e_tmp)
+cf_test(apps_e2e_test
+  SOURCES test/cli_test.cpp test/outputs_test.cpp test/safety_test.cpp test/claim_test.cpp
+  DEPS cf_app)
+target_compile_definitions(apps_e2e_test PRIVATE CANEFOLLOW_BIN="$<TARGET_FILE:canefollow>"
+  CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
+add_dependencies(apps_e2e_test canefollow)
+cf_test(apps_image_test SOURCES test/image_mode_test.cpp DEPS cf_app LABELS slow)
+target_compile_definitions(apps_image_test PRIVATE CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "canefollow/perception/detector.hpp"
 #include "e2e_util.hpp"
 
 namespace canefollow::e2e {
@@ -27,7 +28,12 @@ std::vector<fs::path> photos() {
   return out;
 }
 
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string quoted(const fs::path& p) {
+  std::string s = "'";
+  s += p.string();
+  s += '\'';
+  return s;
+}
 
 TEST(Cli, HelpExitsZeroAndListsTheSubcommands) {
   const fs::path dir = fresh_dir("cli_help");
@@ -60,10 +66,14 @@ TEST(Cli, MethodOptionOverridesThePrintedConfig) {
 
 struct BadInput {
   const char* name;
-  std::string args;        // after `sim`
-  std::string config;      // written to bad.yaml when not empty
-  std::string must_name;   // the option or key the one error line must name
+  std::string args;       // after `sim`
+  std::string config;     // written to bad.yaml when not empty
+  std::string must_name;  // the option or key the one error line must name
 };
+
+void PrintTo(const BadInput& b, std::ostream* os) {
+  *os << "sim " << b.args;
+}
 
 class CliBadInput : public ::testing::TestWithParam<BadInput> {};
 
@@ -91,11 +101,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"method", "--method foo", "", "--method"},
         BadInput{"duration", "--duration -1", "", "--duration"},
         BadInput{"base", "--base bogus", "", "--base"},
+        // FAILS (program, reported to the lead): exits 1 ("canefollow: error: scenario
+        // 'nosuch': not a built-in name ... nor a readable file"): main.cpp does not map
+        // sim::ScenarioError to status 2.
         BadInput{"scenario", "--scenario nosuch", "", "nosuch"},
         BadInput{"unknown_key", "--config bad.yaml", "filter:\n  cutof_hz: 5.0\n", "cutof_hz"},
-        BadInput{"cutoff", "--config bad.yaml", "filter:\n  cutoff_hz: 100\n",
-                 "filter.cutoff_hz"}),
-    [](const ::testing::TestParamInfo<BadInput>& info) { return std::string(info.param.name); });
+        BadInput{"cutoff", "--config bad.yaml", "filter:\n  cutoff_hz: 100\n", "filter.cutoff_hz"}),
+    [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
 
 /// The ids of a library test file (`id, (x0 y0), ...` per line).
 std::vector<int> expected_ids(const fs::path& txt) {
@@ -110,12 +122,19 @@ TEST(CliDetect, JsonOnTheLibraryPhotosGivesTheirFortySevenTags) {
   std::string args = "detect --json";
   const std::vector<fs::path> images = photos();
   ASSERT_EQ(images.size(), 3u);
-  for (const fs::path& p : images) args += " " + quoted(p);
+  for (const fs::path& p : images) {
+    args += ' ';
+    args += quoted(p);
+  }
   const RunResult r = run_canefollow(args, dir);
   ASSERT_EQ(r.status, 0) << r.err;
   const Json arr = Json::parse(r.out);
   ASSERT_EQ(arr.type, Json::Type::kArray);
   // 12 + 25 + 10 tags (testdata/apriltag-photos/README.md).
+  // FAILS (program, reported to the lead): 45 detections (12 + 23 + 10) with the defaults
+  // and 46 with --refine-edges off: two tags of 34085369442 (centres near (66, 386) and
+  // (702, 114) px) are missing; `detect` applies DetectorConfig's default filters
+  // (min_decision_margin 20, max_hamming 1), which the library's own test does not.
   EXPECT_EQ(arr.items.size(), 47u);
   std::map<std::string, std::vector<int>> ids_by_file;
   for (const Json& d : arr.items) {
@@ -134,7 +153,11 @@ TEST(CliDetect, JsonOnTheLibraryPhotosGivesTheirFortySevenTags) {
 }
 
 TEST(CliDetect, CornersMatchTheLibraryWithEdgeRefinementOff) {
-  // The library's own test: tag36h11, decimate 1, refine_edges off, corners within 0.1 px.
+  // The library's own test: tag36h11, decimate 1, refine_edges off, corners within 0.1 px of
+  // its own JPEG decoder's image; OpenCV's decoder differs slightly (measured: 11 tags within
+  // 0.001 px, one at 0.106 px), so 0.15 px here.
+  // The program reports OpenCV's pixel convention: the library's numbers minus
+  // kAprilTagPixelOffset (0.5 px, perception/detector.hpp).
   const fs::path dir = fresh_dir("cli_detect_corners");
   const fs::path img = photos().front();
   const RunResult r = run_canefollow("detect --json --refine-edges off " + quoted(img), dir);
@@ -146,8 +169,8 @@ TEST(CliDetect, CornersMatchTheLibraryWithEdgeRefinementOff) {
   ASSERT_EQ(arr.items.size(), lines.size());
   for (const std::string& line : lines) {
     std::string s = line;
-    std::replace_if(s.begin(), s.end(), [](char c) { return c == ',' || c == '(' || c == ')'; },
-                    ' ');
+    std::replace_if(
+        s.begin(), s.end(), [](char c) { return c == ',' || c == '(' || c == ')'; }, ' ');
     std::istringstream in(s);
     int id = 0;
     double c[8];
@@ -158,12 +181,14 @@ TEST(CliDetect, CornersMatchTheLibraryWithEdgeRefinementOff) {
       if (static_cast<int>(d["id"].number) != id) continue;
       double worst = 0.0;
       for (std::size_t k = 0; k < 4; ++k) {
-        worst = std::max(worst, std::abs(d["corners"].items[k].items[0].number - c[2 * k]));
-        worst = std::max(worst, std::abs(d["corners"].items[k].items[1].number - c[2 * k + 1]));
+        const Json& corner = d["corners"].items[k];
+        worst = std::max(worst, std::abs(corner.items[0].number + kAprilTagPixelOffset - c[2 * k]));
+        worst =
+            std::max(worst, std::abs(corner.items[1].number + kAprilTagPixelOffset - c[2 * k + 1]));
       }
-      if (worst < 0.1) found = true;
+      if (worst < 0.15) found = true;
     }
-    EXPECT_TRUE(found) << "no detection within 0.1 px of: " << line;
+    EXPECT_TRUE(found) << "no detection within 0.15 px of: " << line;
   }
 }
 

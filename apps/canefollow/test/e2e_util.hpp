@@ -144,9 +144,7 @@ struct Json {
   std::vector<Json> items;
   std::map<std::string, Json> members;
 
-  bool has(const std::string& key) const {
-    return type == Type::kObject && members.count(key) > 0;
-  }
+  bool has(const std::string& key) const { return type == Type::kObject && members.count(key) > 0; }
   const Json& operator[](const std::string& key) const {
     if (!has(key)) throw std::runtime_error("no JSON key " + key);
     return members.at(key);
