@@ -170,7 +170,15 @@ def grounds_of(rows):
 
 
 def segments_of(rows):
-    return ordered([r["segment"] for r in rows if r["segment"] != "overall"], TERRAINS)
+    """Named segments that some trial reached (a finite error), in path order."""
+    return ordered([r["segment"] for r in rows if r["segment"] != "overall"
+                    and finite(r["xy_mean_m"])], TERRAINS)
+
+
+def unreached_segments(rows):
+    reached = set(segments_of(rows))
+    return ordered([r["segment"] for r in rows if r["segment"] != "overall"
+                    and r["segment"] not in reached], TERRAINS)
 
 
 def select(rows, **eq):
@@ -357,7 +365,8 @@ def segment_tables(rows):
             "theta": finite(worst["theta_deg"]) and worst["theta_deg"] < bounds["theta_deg"],
         }
         result[method] = {"cells": cells, "worst_tracking_self": worst,
-                          "within_paper_bounds": within}
+                          "within_paper_bounds": within,
+                          "unreached_segments": unreached_segments(mrows)}
     return result
 
 
@@ -500,16 +509,49 @@ def regression(points):
     return res
 
 
-def speed_regressions(rows):
+LOST_XY_M = 0.30  # a mean body-tracking error beyond this means the robot lost its user
+
+
+def flagged_trials(rows):
+    """Trials that lost the user: mean `tracking` |xy| beyond LOST_XY_M, or more safety
+    events than the fewest any trial of the experiment had (the start is one)."""
+    overall = select(rows, kind="tracking", segment="overall")
+    fewest = min((r["events"] for r in overall if finite(r["events"])), default=math.nan)
+    out = []
+    for r in overall:
+        reasons = []
+        if finite(r["xy_mean_m"]) and r["xy_mean_m"] > LOST_XY_M:
+            reasons.append(f"tracking |xy| {r['xy_mean_m']:.2f} m")
+        if finite(r["events"]) and finite(fewest) and r["events"] > fewest:
+            reasons.append(f"{r['events']:.0f} safety events (fewest {fewest:.0f})")
+        if reasons:
+            out.append({"method": r["method"], "subject": r["subject"], "ground": r["ground"],
+                        "trial": r["experiment_trial"], "seed": r["seed"],
+                        "speed_mps": r["speed_mps"], "xy_m": r["xy_mean_m"],
+                        "events": r["events"], "left_leg_rate": r["left_leg_rate"],
+                        "right_leg_rate": r["right_leg_rate"], "reasons": reasons,
+                        "id": list(trial_id(r))})
+    return out
+
+
+def speed_regressions(rows, flagged=()):
+    """Per method, kind and segment; and again without the flagged trials (key
+    KIND + '_without_flagged') when the method has any."""
     out = {}
+    drop = {tuple(f["id"]) for f in flagged}
     for method in methods_of(rows):
         out[method] = {}
-        for kind in ("tracking_self", "tracking"):
-            out[method][kind] = {}
+        kinds = [("tracking_self", False), ("tracking", False)]
+        if any(f["method"] == method for f in flagged):
+            kinds += [("tracking_self", True), ("tracking", True)]
+        for kind, without in kinds:
+            key = kind + ("_without_flagged" if without else "")
+            out[method][key] = {}
             for segment in segments_of(rows) + ["overall"]:
-                rs = select(rows, method=method, kind=kind, segment=segment)
+                rs = [r for r in select(rows, method=method, kind=kind, segment=segment)
+                      if not (without and trial_id(r) in drop)]
                 res = regression([(r["speed_mps"], scaled(r["xy_mean_m"], 1000)) for r in rs])
-                out[method][kind][segment] = res
+                out[method][key][segment] = res
     return out
 
 
@@ -650,9 +692,13 @@ def add_segment_tables(report, stab):
                      f"<{b['theta_deg']}", "", "", "", "", ""])
         within = m["within_paper_bounds"]
         verdict = ", ".join(f"{k} {'within' if v else 'OUTSIDE'}" for k, v in within.items())
+        note = f"tracking_self against the paper's bounds: {verdict}."
+        if m["unreached_segments"]:
+            note += (" Segments no trial reached (runs cut short?): "
+                     + ", ".join(m["unreached_segments"]) + ".")
         report.table(Table(
             f"{method}: mean over subjects per segment and ground (the paper's Fig. 5D; cm, deg)",
-            headers, rows, note=f"tracking_self against the paper's bounds: {verdict}."))
+            headers, rows, note=note))
 
 
 def add_claim_table(report, cl):
@@ -682,6 +728,8 @@ def add_anova_tables(report, results):
                          f"{e['df_num']:.0f}, {e['df_den']:.0f}", e["p"], len(a["subjects"]),
                          "significant" if e["significant"] else "n.s."])
     ip = PAPER["exp1"]["interaction"]
+    levels = sorted({", ".join(a["levels"]["terrain"]) + " / " + ", ".join(a["levels"]["ground"])
+                     for a in results if a.get("levels")})
     report.table(Table(
         "Two-way repeated-measures ANOVA (subject repeated; terrain x ground; trials averaged "
         "per cell)", ["method", "kind", "error", "effect", "F", "df", "p", "n subj", "at 0.05"],
@@ -689,7 +737,8 @@ def add_anova_tables(report, results):
         note="Paper: no significant effect of terrain or ground; interaction "
              f"|emx| F={ip['x'][0]}, p={ip['x'][1]}; |emy| F={ip['y'][0]}, p={ip['y'][1]}; "
              f"|emtheta| F={ip['theta'][0]}, p={ip['theta'][1]}. Sphericity is not tested "
-             "(the paper ran Mauchly's test)."))
+             "(the paper ran Mauchly's test). Levels (terrain / ground): "
+             + "; ".join(levels) + "."))
 
 
 def add_regression_tables(report, reg):
@@ -751,6 +800,19 @@ def add_estimation_table(report, est):
         "Test 3: raw point-foot estimate against the true point-foot pose (mean abs, mm, deg)",
         ["method", "trial", "x", "y", "theta", "xy"], rows,
         note=f"Worst trial against the paper's bounds: {verdicts}."))
+
+
+def add_flagged_table(report, flagged):
+    rows = [[f["method"], f["subject"], f["ground"], f"{f['trial']:.0f}", f["speed_mps"],
+             f["xy_m"], f"{f['events']:.0f}", f["left_leg_rate"], f["right_leg_rate"],
+             "; ".join(f["reasons"])] for f in flagged]
+    report.table(Table(
+        f"Flagged trials (mean tracking |xy| > {LOST_XY_M} m, or more safety events than the "
+        "fewest)", ["method", "subject", "ground", "trial", "speed m/s", "xy m", "events",
+                    "left seen", "right seen", "why"], rows,
+        note="These trials weigh heavily on every mean of `tracking` below; `tracking_self` "
+             "(against the robot's own estimate, which goes stale when the user is lost) "
+             "hardly shows them."))
 
 
 def add_overview_table(report, ov, experiment):
@@ -904,7 +966,8 @@ def figure_exp2(rows, reg, out_dir, kind):
             r = reg.get(method, {}).get(kind, {}).get(segment)
             if r and finite(r["slope_mm_per_mps"]):
                 sp = [x["speed_mps"] for x in select(rows, method=method, kind=kind,
-                                                      segment=segment) if finite(x["speed_mps"])]
+                                                      segment=segment)
+                      if finite(x["speed_mps"]) and finite(x["xy_mean_m"])]
                 xl = np.array([min(sp), max(sp)])
                 ax.plot(xl, r["intercept_mm"] + r["slope_mm_per_mps"] * xl, color=color(method),
                         lw=1.5, label=f"{method} fit" if j == 0 else None)
@@ -926,6 +989,13 @@ def figure_exp2(rows, reg, out_dir, kind):
 
 
 def figures(experiment, rows, results, out_dir):
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # bars of cells without data
+        return _figures(experiment, rows, results, out_dir)
+
+
+def _figures(experiment, rows, results, out_dir):
     paths = []
     if experiment in ("exp1", "exp2"):
         if experiment == "exp1":
@@ -962,6 +1032,10 @@ def analyze(rows, experiment):
                     "analyse.")
         return results, report
     results["overview"] = overview(rows)
+    results["flagged"] = flagged_trials(rows)
+    if results["flagged"]:
+        report.heading("Trials that lost the user")
+        add_flagged_table(report, results["flagged"])
     if experiment in ("exp1", "exp2"):
         report.heading("Following errors")
         results["errors"] = error_tables(rows)
@@ -980,7 +1054,7 @@ def analyze(rows, experiment):
             add_anova_tables(report, results["anova"])
         else:
             report.heading("Effect of speed")
-            results["regression"] = speed_regressions(rows)
+            results["regression"] = speed_regressions(rows, results["flagged"])
             add_regression_tables(report, results["regression"])
             results["per_subject"] = per_subject_euclidean(rows)
             add_per_subject_table(report, results["per_subject"])
