@@ -247,7 +247,7 @@ class Table:
     def markdown(self):
         out = [f"**{self.title}**", "", "| " + " | ".join(self.headers) + " |",
                "|" + "|".join(["---"] + ["---:"] * (len(self.headers) - 1)) + "|"]
-        out += ["| " + " | ".join(r) + " |" for r in self.rows]
+        out += ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in self.rows]
         if self.note:
             out += ["", self.note]
         return "\n".join(out)
@@ -944,7 +944,7 @@ def figure_ratio(cl, out_dir, name):
     return path
 
 
-def figure_exp2(rows, reg, out_dir, kind):
+def figure_exp2(rows, reg, out_dir, kind, flagged=()):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -954,8 +954,17 @@ def figure_exp2(rows, reg, out_dir, kind):
     markers = ["o", "s", "^", "D", "v", "P"]
     fig, axes = plt.subplots(1, len(segments), figsize=(3.6 * len(segments), 4), sharey=True,
                              squeeze=False)
+    drop = {tuple(f["id"]) for f in flagged}
+    ys = [scaled(r["xy_mean_m"], 1000) for r in select(rows, kind=kind)]
+    ys = [y for y in ys if finite(y) and y > 0]
+    log_scale = bool(ys) and max(ys) > 20 * min(ys)  # lost users: metres beside millimetres
     for j, segment in enumerate(segments):
         ax = axes[0][j]
+        lost = [r for r in select(rows, kind=kind, segment=segment) if trial_id(r) in drop]
+        if lost:
+            ax.scatter([r["speed_mps"] for r in lost], [scaled(r["xy_mean_m"], 1000) for r in lost],
+                       s=90, facecolors="none", edgecolors="red", linewidths=1.2,
+                       label="flagged: lost the user" if j == 0 else None, zorder=3)
         for method in methods:
             for si, s in enumerate(subjects):
                 rs = select(rows, method=method, kind=kind, segment=segment, subject=s)
@@ -968,13 +977,18 @@ def figure_exp2(rows, reg, out_dir, kind):
                 sp = [x["speed_mps"] for x in select(rows, method=method, kind=kind,
                                                       segment=segment)
                       if finite(x["speed_mps"]) and finite(x["xy_mean_m"])]
-                xl = np.array([min(sp), max(sp)])
-                ax.plot(xl, r["intercept_mm"] + r["slope_mm_per_mps"] * xl, color=color(method),
+                xl = np.linspace(min(sp), max(sp), 60)
+                yl = r["intercept_mm"] + r["slope_mm_per_mps"] * xl
+                if log_scale:
+                    yl = np.where(yl > 0, yl, np.nan)
+                ax.plot(xl, yl, color=color(method),
                         lw=1.5, label=f"{method} fit" if j == 0 else None)
                 ax.text(0.02, 0.97 - 0.07 * methods.index(method),
                         f"{method}: R2 {r['r2']:.2f}, p {r['p']:.3f}", transform=ax.transAxes,
                         fontsize=7, va="top", color=color(method))
         ax.set_title(segment)
+        if log_scale:
+            ax.set_yscale("log")
         ax.set_xlabel("walking speed (m/s)")
         ax.grid(alpha=0.3)
         if j == 0:
@@ -1003,7 +1017,8 @@ def _figures(experiment, rows, results, out_dir):
                 paths.append(figure_exp1_bars(rows, out_dir, kind))
         else:
             for kind in ("tracking_self", "tracking"):
-                paths.append(figure_exp2(rows, results["regression"], out_dir, kind))
+                paths.append(figure_exp2(rows, results["regression"], out_dir, kind,
+                                         results.get("flagged", ())))
         paths.append(figure_ratio(results["claim"], out_dir, experiment))
     return [p for p in paths if p]
 
