@@ -247,6 +247,27 @@ class Exp2Regression(unittest.TestCase):
                          "all speeds equal")
 
 
+class FlaggedTrials(unittest.TestCase):
+    def test_a_lost_user_is_flagged_by_its_error_and_its_extra_events(self):
+        rows = [make_row(experiment_trial=1, events=1, **errors(0.07, 5)),
+                make_row(experiment_trial=2, events=1, **errors(0.29, 5)),
+                make_row(experiment_trial=3, events=3, **errors(6.7, 5)),
+                make_row(experiment_trial=4, events=2, **errors(0.08, 5))]
+        for r in rows:
+            for c in ae.REQUIRED:
+                if c not in ae.TEXT:
+                    r[c] = float(r[c])
+        flagged = ae.flagged_trials(rows)
+        self.assertEqual([f["trial"] for f in flagged], [3, 4])
+        self.assertEqual(flagged[0]["reasons"],
+                         ["tracking |xy| 6.70 m", "3 safety events (fewest 1)"])
+        self.assertEqual(flagged[1]["reasons"], ["2 safety events (fewest 1)"])
+        # Without the lost trials the regression sees only the normal ones.
+        reg = ae.speed_regressions(rows, flagged)["paper"]
+        self.assertEqual(reg["tracking"]["overall"]["n"], 4)
+        self.assertEqual(reg["tracking_without_flagged"]["overall"]["n"], 2)
+
+
 class CommandLine(unittest.TestCase):
     def setUp(self):
         self.dir = tempfile.mkdtemp(prefix="analyze_test_")
