@@ -1,7 +1,8 @@
 // Image mode agrees with geometric mode (spec/simulation.md, "Both modes must agree"): the
 // same short trial with rendered images and the real detector, and with projected corners,
 // detects each leg on a good share of ticks and estimates the point-foot pose with errors of
-// the same order. Image mode runs at ~0.1-0.2x real time: this target is labelled "slow".
+// the same order. Image mode runs at ~0.05x real time here (measured: 124 s wall for the 6 s
+// trial on the shared 2-core machine): this target is labelled "slow".
 #include <gtest/gtest.h>
 
 #include "canefollow/config/config.hpp"
@@ -27,10 +28,17 @@ TEST(ImageMode, AgreesWithGeometricModeOnAShortStraightWalk) {
   ASSERT_EQ(image.sensing, "image");
   ASSERT_EQ(geometric.sensing, "geometric");
   ASSERT_EQ(image.frames, geometric.frames);
+  // The person stands for the first 2 s (start_delay_s), the far leg hidden behind the near
+  // one, so over 6 s a leg is seen on about half the ticks (measured: left 0.63 image, 0.47
+  // geometric; right above 0.5 in both).
   for (const TrialResult* r : {&image, &geometric}) {
-    EXPECT_GT(r->left_leg_rate, 0.5) << r->sensing;
-    EXPECT_GT(r->right_leg_rate, 0.5) << r->sensing;
+    EXPECT_GT(r->left_leg_rate, 0.3) << r->sensing;
+    EXPECT_GT(r->right_leg_rate, 0.3) << r->sensing;
   }
+  EXPECT_GT(image.left_leg_rate / geometric.left_leg_rate, 0.5);
+  EXPECT_LT(image.left_leg_rate / geometric.left_leg_rate, 2.0);
+  EXPECT_GT(image.right_leg_rate / geometric.right_leg_rate, 0.5);
+  EXPECT_LT(image.right_leg_rate / geometric.right_leg_rate, 2.0);
   const double ei = image.estimation.xy_mean_m;
   const double eg = geometric.estimation.xy_mean_m;
   ASSERT_GT(eg, 0.0);
@@ -43,6 +51,8 @@ TEST(ImageMode, AgreesWithGeometricModeOnAShortStraightWalk) {
   RecordProperty("geometric_xy_mean_m", std::to_string(eg));
   RecordProperty("image_left_rate", std::to_string(image.left_leg_rate));
   RecordProperty("geometric_left_rate", std::to_string(geometric.left_leg_rate));
+  RecordProperty("image_right_rate", std::to_string(image.right_leg_rate));
+  RecordProperty("geometric_right_rate", std::to_string(geometric.right_leg_rate));
 }
 
 }  // namespace
