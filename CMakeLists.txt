@@ -86,3 +86,8 @@ add_subdirectory(apps/canefollow-mcu)
 if(CANEFOLLOW_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The experiment analysis (Python, Debian's interpreter with numpy/scipy/statsmodels).
+add_test(NAME analyze_experiment_py
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/test_analyze_experiment.py)
+set_tests_properties(analyze_experiment_py PROPERTIES LABELS python TIMEOUT 300)

@@ -17,7 +17,7 @@ target_link_libraries(canefollow PRIVATE cf_app)
 set(CANEFOLLOW_E2E_TMP ${CMAKE_CURRENT_BINARY_DIR}/e2e_tmp)
 cf_test(apps_e2e_test
   SOURCES test/cli_test.cpp test/outputs_test.cpp test/safety_test.cpp test/claim_test.cpp
-  DEPS cf_app)
+  DEPS cf_app LABELS e2e)
 target_compile_definitions(apps_e2e_test PRIVATE CANEFOLLOW_BIN="$<TARGET_FILE:canefollow>"
   CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
 add_dependencies(apps_e2e_test canefollow)

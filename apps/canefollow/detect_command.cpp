@@ -53,7 +53,12 @@ DetectorConfig detector_config(const DetectOptions& o) {
     throw UsageError(fmt::format("--family: '{}' is not a known tag family; allowed: {}", o.family,
                                  fmt::join(available_tag_families(), ", ")));
   }
+  // `detect` reports what the AprilTag library itself accepts (up to 2 corrected bits, any
+  // decision margin), as the library's own tools do; the robot's stricter filters
+  // (detector.max_hamming, detector.min_decision_margin) belong to the configuration.
   DetectorConfig c;
+  c.max_hamming = 2;
+  c.min_decision_margin = 0.0;
   if (!(o.decimate >= 1.0 && o.decimate <= 8.0)) {
     throw UsageError(fmt::format("--decimate: {} is out of range; allowed: [1, 8]", o.decimate));
   }

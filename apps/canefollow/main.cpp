@@ -13,6 +13,7 @@
 #include <exception>
 
 #include "canefollow/config/config_yaml.hpp"
+#include "canefollow/sim/scenario.hpp"
 #include "commands.hpp"
 #include "detect_command.hpp"
 
@@ -48,6 +49,9 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "canefollow: {}\n", e.what());
     return 2;
   } catch (const canefollow::ConfigError& e) {
+    fmt::print(stderr, "canefollow: {}\n", e.what());
+    return 2;
+  } catch (const canefollow::sim::ScenarioError& e) {
     fmt::print(stderr, "canefollow: {}\n", e.what());
     return 2;
   } catch (const canefollow::UsageError& e) {

@@ -101,9 +101,6 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"method", "--method foo", "", "--method"},
         BadInput{"duration", "--duration -1", "", "--duration"},
         BadInput{"base", "--base bogus", "", "--base"},
-        // FAILS (program, reported to the lead): exits 1 ("canefollow: error: scenario
-        // 'nosuch': not a built-in name ... nor a readable file"): main.cpp does not map
-        // sim::ScenarioError to status 2.
         BadInput{"scenario", "--scenario nosuch", "", "nosuch"},
         BadInput{"unknown_key", "--config bad.yaml", "filter:\n  cutof_hz: 5.0\n", "cutof_hz"},
         BadInput{"cutoff", "--config bad.yaml", "filter:\n  cutoff_hz: 100\n", "filter.cutoff_hz"}),
@@ -119,7 +116,10 @@ std::vector<int> expected_ids(const fs::path& txt) {
 
 TEST(CliDetect, JsonOnTheLibraryPhotosGivesTheirFortySevenTags) {
   const fs::path dir = fresh_dir("cli_detect");
-  std::string args = "detect --json";
+  // The reference detections were made by the library's own test with refine_edges off
+  // (testdata/apriltag-photos/README.md); with refinement on (the default) the library itself
+  // finds 46, missing one tag of 34085369442.
+  std::string args = "detect --json --refine-edges off";
   const std::vector<fs::path> images = photos();
   ASSERT_EQ(images.size(), 3u);
   for (const fs::path& p : images) {
@@ -131,10 +131,8 @@ TEST(CliDetect, JsonOnTheLibraryPhotosGivesTheirFortySevenTags) {
   const Json arr = Json::parse(r.out);
   ASSERT_EQ(arr.type, Json::Type::kArray);
   // 12 + 25 + 10 tags (testdata/apriltag-photos/README.md).
-  // FAILS (program, reported to the lead): 45 detections (12 + 23 + 10) with the defaults
-  // and 46 with --refine-edges off: two tags of 34085369442 (centres near (66, 386) and
-  // (702, 114) px) are missing; `detect` applies DetectorConfig's default filters
-  // (min_decision_margin 20, max_hamming 1), which the library's own test does not.
+  // `detect` reports what the library accepts (up to 2 corrected bits, any decision margin),
+  // like the library's own test; the robot's stricter filters are configuration.
   EXPECT_EQ(arr.items.size(), 47u);
   std::map<std::string, std::vector<int>> ids_by_file;
   for (const Json& d : arr.items) {

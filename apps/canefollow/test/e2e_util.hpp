@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <unistd.h>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -25,8 +26,12 @@
 namespace canefollow::e2e {
 
 /// A fresh, empty folder under the build directory for one test.
+/// A new empty folder for one test process. CTest runs every test case as its own process,
+/// several at once (ctest -j), so the folder carries the process id: two cases of one suite
+/// never share or delete each other's files.
 inline std::filesystem::path fresh_dir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(CANEFOLLOW_TEST_TMP) / name;
+  const std::filesystem::path dir =
+      std::filesystem::path(CANEFOLLOW_TEST_TMP) / (name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

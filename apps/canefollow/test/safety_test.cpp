@@ -96,9 +96,10 @@ void expect_ramp_down(const Trial& t, const std::vector<std::size_t>& rows, doub
   const double dt = t.cfg.dt_s();
   for (std::size_t i : rows) {
     ASSERT_GT(i, 0u);
-    EXPECT_LE(v[i], v[i - 1] + 1e-9)
+    // Tolerances of 1e-6: the log holds 9 significant digits (%.9g).
+    EXPECT_LE(v[i], v[i - 1] + 1e-6)
         << "commanded speed rises during the stop at t = " << t.log.num(i, "t_s");
-    EXPECT_LE(v[i - 1] - v[i], decel_mps2 * dt + 1e-9) << "at t = " << t.log.num(i, "t_s");
+    EXPECT_LE(v[i - 1] - v[i], decel_mps2 * dt + 1e-6) << "at t = " << t.log.num(i, "t_s");
     EXPECT_LE(a[i], decel_mps2 + 1e-6) << "at t = " << t.log.num(i, "t_s");
   }
 }
@@ -179,14 +180,9 @@ TEST_F(TagsVanish, CommandedSpeedRampsDownWithinTheStopDeceleration) {
   for (std::size_t i : rows_in_state(t.log, "stopped", lost->t_s, 1e9)) ASSERT_LT(v[i], 1e-9);
 }
 
-// FAILS (program, reported to the lead): with zero commands and the wheels reporting about
-// zero (odometry still), the simulated robot's true pose rolls at about 0.0016 m/s per newton
-// of handle load: 0.08 m/s at 50 N, 0.13 m/s at 79 N (measured here: 0.084 m/s at 16.7 s,
-// decaying with the load). sim_base.cpp advance_to() steps the board (the MCU measures the
-// wheel), then apply_load() changes the wheel speed, and the world integrates that post-load
-// speed: the MCU's PI holds the measured speed at zero while the true speed is off by
-// K (T / k_t) (1 - exp(-dt / tau)). The same bias shows as odometry creeping at 0.05-0.09 m/s
-// while the robot truly stands (handle-push, 15.3-17 s).
+// With zero commands and the wheels braked, the simulated robot truly stands while the user
+// loads the handle (the environment's load acts on the wheels before the firmware measures
+// them: a regression test of the load/measurement ordering in sim_base.cpp).
 TEST_F(TagsVanish, RobotIsTrulyAtRestWhileStopped) {
   const Trial& t = *trial_;
   const auto rest = find_event(trial_->result, "stopping", "stopped", 10.0);
@@ -336,9 +332,7 @@ TEST_F(HandlePush, HardPushBrakesWithinTheMaximumDeceleration) {
   EXPECT_TRUE(rows_in_state(t.log, "following", brake->t_s + 0.01, 14.0).empty());
 }
 
-// FAILS (program, reported to the lead): under the load the "stopped" robot rolls at about
-// 0.13 m/s (ground truth, 12.9-14.0 s, 78 N) with zero commands and odometry still: the
-// sim_base load/measurement ordering of TagsVanish.RobotIsTrulyAtRestWhileStopped.
+// Under the load the stopped robot holds still (ground truth), as the same ordering requires.
 // spec/system.md section 6: "brake and hold still until the load eases".
 TEST_F(HandlePush, RobotHoldsStillUnderTheLoad) {
   const Trial& t = *trial_;

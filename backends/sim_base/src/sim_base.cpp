@@ -86,8 +86,10 @@ void SimBase::advance_to(double t_s) {
     const Vec3& f = world_.handle_force_n();
     board_.core().set_handle_force_n(
         {static_cast<float>(f.x()), static_cast<float>(f.y()), static_cast<float>(f.z())});
-    board_.step(now_us_);
+    // The environment's load acts on the wheels before the firmware measures them, so the
+    // speed the MCU measures (and holds at zero when braking) is the speed the world sees.
     apply_load(dt_s);
+    board_.step(now_us_);
     world_.step(dt_s, true_wheel_speeds());
     drain_tx(static_cast<double>(now_us_) * 1e-6);
   }

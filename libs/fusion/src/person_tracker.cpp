@@ -11,18 +11,22 @@ PersonTracker::PersonTracker(const TrackerConfig& cfg, bool heading_from_walking
 
 void PersonTracker::reset() noexcept {
   initialised_ = false;
+  standing_ = false;
+  maneuver_ = false;
+  innovation_mean_.setZero();
+  fix_head_ = fix_count_ = 0;
   gated_in_a_row_ = 0;
   have_yaw_ = false;
   heading_rate_radps_ = 0.0;
 }
 
-void PersonTracker::predict_to(double t_s) noexcept {
+void PersonTracker::predict_to(double t_s, double q_gain) noexcept {
   const double dt = t_s - t_s_;
   if (!(dt > 0.0)) return;
   Eigen::Matrix4d F = Eigen::Matrix4d::Identity();
   F(0, 2) = F(1, 3) = dt;
   // White-acceleration noise of spectral density q = sigma_a^2 per axis.
-  const double q = cfg_.accel_noise_mps2 * cfg_.accel_noise_mps2;
+  const double q = q_gain * cfg_.accel_noise_mps2 * cfg_.accel_noise_mps2;
   Eigen::Matrix4d Q = Eigen::Matrix4d::Zero();
   Q(0, 0) = Q(1, 1) = q * dt * dt * dt / 3.0;
   Q(0, 2) = Q(2, 0) = Q(1, 3) = Q(3, 1) = q * dt * dt / 2.0;
@@ -43,8 +47,26 @@ double PersonTracker::heading() const noexcept {
   return wrap_angle(yaw_lp_rad_ + w * wrap_angle(walk - yaw_lp_rad_));
 }
 
+bool PersonTracker::recent_fixes_still(double t_s, const Eigen::Vector2d& z) const noexcept {
+  bool covers_window = false;
+  for (std::size_t k = 0; k < fix_count_; ++k) {
+    const Fix& f = fixes_[(fix_head_ + kFixes - 1 - k) % kFixes];
+    if (t_s - f.t_s > cfg_.stand_window_s) {
+      covers_window = true;
+      break;
+    }
+    if ((f.p - z).norm() > cfg_.stand_distance_m) return false;
+  }
+  return covers_window;
+}
+
 bool PersonTracker::update(double t_s, const Pose2& z) noexcept {
   if (!std::isfinite(z.x) || !std::isfinite(z.y) || !std::isfinite(t_s)) return false;
+  const Eigen::Vector2d zp(z.x, z.y);
+  standing_ = initialised_ && recent_fixes_still(t_s, zp);
+  fixes_[fix_head_] = {t_s, zp};
+  fix_head_ = (fix_head_ + 1) % kFixes;
+  if (fix_count_ < kFixes) ++fix_count_;
   const double r2 = cfg_.meas_noise_m * cfg_.meas_noise_m;
   if (!initialised_) {
     x_ << z.x, z.y, 0.0, 0.0;
@@ -61,9 +83,13 @@ bool PersonTracker::update(double t_s, const Pose2& z) noexcept {
     return true;
   }
   const double t_prev = t_s_;
-  predict_to(t_s);
+  predict_to(t_s, maneuver_ ? cfg_.maneuver_gain : 1.0);
   const double dt = t_s - t_prev;
   const Eigen::Vector2d innovation(z.x - x_(0), z.y - x_(1));
+  if (dt > 0.0 && innovation.norm() <= cfg_.gate_m) {
+    innovation_mean_ += (1.0 - std::exp(-dt / cfg_.maneuver_tau_s)) * (innovation - innovation_mean_);
+    maneuver_ = innovation_mean_.norm() > cfg_.maneuver_bias_m;
+  }
   if (innovation.norm() > cfg_.gate_m) {
     if (++gated_in_a_row_ >= cfg_.reinit_after_gated) {
       initialised_ = false;
@@ -78,6 +104,12 @@ bool PersonTracker::update(double t_s, const Pose2& z) noexcept {
   x_ += K * innovation;
   P_ = (Eigen::Matrix4d::Identity() - K * Eigen::Matrix<double, 2, 4>::Identity()) * P_;
   P_ = 0.5 * (P_ + P_.transpose());
+  if (standing_ && dt > 0.0) {
+    // The person stands: stop coasting and settle on the fixes.
+    const double a = 1.0 - std::exp(-dt / cfg_.stand_tau_s);
+    x_.head<2>() += a * (zp - x_.head<2>());
+    x_.tail<2>() *= 1.0 - a;
+  }
   if (std::isfinite(z.theta) && dt > 0.0) {
     if (!have_yaw_) {
       yaw_lp_rad_ = z.theta;

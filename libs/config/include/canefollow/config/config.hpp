@@ -104,6 +104,20 @@ struct TrackerConfig {
   double heading_min_speed_mps = 0.25;  // below this the heading blends to the calf yaw
   double heading_full_speed_mps = 0.5;  // from this speed on the heading is the walking direction
   double yaw_tau_s = 0.4;          // time constant of the calf-yaw low-pass used when slow
+  // Standing: when every fix of the last stand_window_s lies within stand_distance_m of the
+  // newest, the person stands; the smooth walking model would coast on, so the tracker then
+  // settles on the fixes within stand_tau_s (a step's swing moves the midpoint 0.1-0.3 m in
+  // 0.4 s, so a walking person never looks like this).
+  double stand_window_s = 0.5;
+  double stand_distance_m = 0.05;
+  double stand_tau_s = 0.1;
+  // Manoeuvres (starting, stopping, speeding up): the step's swing averages out of the
+  // innovations over a few tenths of a second, a change of pace does not. When the
+  // innovations' running mean (time constant maneuver_tau_s) exceeds maneuver_bias_m, the
+  // process noise is multiplied by maneuver_gain so the track catches up.
+  double maneuver_tau_s = 0.3;
+  double maneuver_bias_m = 0.05;
+  double maneuver_gain = 5.0;
 };
 
 struct FusionConfig {
@@ -189,7 +203,7 @@ struct SafetyConfig {
   double lost_timeout_s = 0.5;          // no leg detected this long: controlled stop
   double reacquire_s = 0.5;             // both legs seen this long before following again
   double reacquire_max_gap_s = 0.1;     // longest detection gap that does not break the reacquire run
-  double handle_force_limit_n = 120.0;  // horizontal handle load that brakes and holds
+  double handle_force_limit_n = 120.0;  // handle load (3-axis magnitude) that brakes and holds
   double handle_force_release_n = 60.0; // the load must fall below this to release
   double link_timeout_s = 0.1;          // STATUS silence that counts as a lost link
 };

@@ -10,6 +10,7 @@
 // walking velocity for the controller's feedforward, and the walking direction as heading.
 // The midpoint's swing about the body with every step is the measurement noise.
 #include <Eigen/Core>
+#include <array>
 
 #include "canefollow/config/config.hpp"
 #include "canefollow/geometry/geometry.hpp"
@@ -29,11 +30,16 @@ class PersonTracker {
   Vec2 velocity() const noexcept { return x_.tail<2>(); }
   double heading_rate_radps() const noexcept { return heading_rate_radps_; }
   bool valid() const noexcept { return initialised_; }
+  /// True while the recent fixes say the person stands (see TrackerConfig::stand_*).
+  bool standing() const noexcept { return standing_; }
+  /// True while the innovations say the pace changes (TrackerConfig::maneuver_*).
+  bool maneuvering() const noexcept { return maneuver_; }
   double last_fix_s() const noexcept { return t_s_; }
   void reset() noexcept;
 
  private:
-  void predict_to(double t_s) noexcept;
+  void predict_to(double t_s, double q_gain = 1.0) noexcept;
+  bool recent_fixes_still(double t_s, const Eigen::Vector2d& z) const noexcept;
   double heading() const noexcept;
 
   TrackerConfig cfg_;
@@ -47,6 +53,16 @@ class PersonTracker {
   double yaw_lp_rad_ = 0.0;         // low-passed calf yaw
   double heading_prev_rad_ = 0.0;
   double heading_rate_radps_ = 0.0;  // low-passed
+  bool standing_ = false;
+  Eigen::Vector2d innovation_mean_ = Eigen::Vector2d::Zero();
+  bool maneuver_ = false;
+  struct Fix {
+    double t_s = 0.0;
+    Eigen::Vector2d p = Eigen::Vector2d::Zero();
+  };
+  static constexpr std::size_t kFixes = 128;  // > 1 s of fixes at 120 Hz
+  std::array<Fix, kFixes> fixes_{};
+  std::size_t fix_head_ = 0, fix_count_ = 0;
 };
 
 }  // namespace canefollow
