@@ -117,7 +117,7 @@ struct TrackerConfig {
   // process noise is multiplied by maneuver_gain so the track catches up.
   double maneuver_tau_s = 0.3;
   double maneuver_bias_m = 0.05;
-  double maneuver_gain = 5.0;
+  double maneuver_gain = 1.0;  // 1: off (see docs/improved-method.md)
 };
 
 struct FusionConfig {
