@@ -815,6 +815,16 @@ def add_flagged_table(report, flagged):
              "hardly shows them."))
 
 
+def add_velocity_table(report, rows_in):
+    """Test 1: mean |commanded - realised| velocity per profile (kind `velocity`)."""
+    rows = [[r["method"], r["segment"], r["x_mean_abs_m"]] for r in rows_in
+            if r.get("kind") == "velocity"]
+    if rows:
+        report.table(Table("Test 1: mean absolute velocity error per profile (m/s; rad/s for yaw)",
+                           ["method", "profile (axis-amplitude-frequency)", "error"], rows,
+                           digits=3))
+
+
 def add_overview_table(report, ov, experiment):
     rows = []
     for method, m in ov.items():
@@ -828,10 +838,10 @@ def add_overview_table(report, ov, experiment):
                 f"y < {b['y_mm']:.0f} mm, angle < {b['theta_deg']:.0f} deg.")
     elif experiment == "test1":
         b = PAPER["test1"]
-        note = ("Test 1 scores the base's velocity tracking, which results.csv does not carry "
-                "(its following errors are n/a); see the trial's summary.json (run with "
-                f"--keep-logs). Paper, worst case 1.5 m/s at 0.5 Hz: {b['vx_mps']} m/s (x), "
-                f"{b['vy_mps']} m/s (y), {b['wz_radps']} rad/s (rotation).")
+        note = ("Test 1 scores the base's velocity tracking (the rows of kind `velocity`, "
+                "table below); its following errors are n/a. Paper, worst case 1.5 m/s at "
+                f"0.5 Hz: {b['vx_mps']} m/s (x), {b['vy_mps']} m/s (y), {b['wz_radps']} rad/s "
+                "(rotation).")
     report.table(Table("Means per method and kind over all trials, whole run (mm, deg)",
                        ["method", "kind", "trials", "x", "y", "theta", "xy", "x rms", "y rms",
                         "theta rms"], rows, digits=1, note=note))
@@ -1079,6 +1089,11 @@ def analyze(rows, experiment):
         add_estimation_table(report, results["estimation"])
     report.heading("Overview")
     add_overview_table(report, results["overview"], experiment)
+    if experiment == "test1":
+        results["velocity"] = [{"method": r["method"], "profile": r["segment"],
+                                "error": r["x_mean_abs_m"]} for r in rows
+                               if r.get("kind") == "velocity"]
+        add_velocity_table(report, rows)
     return results, report
 
 

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -133,6 +134,16 @@ void write_results_csv(const std::filesystem::path& path, const std::vector<Job>
     triple("overall", r.overall);
     for (const SegmentResult& s : r.segments) triple(s.name, s.errors);
     row("overall", "estimation", r.estimation);
+    // Test 1: one row per velocity profile, kind "velocity", the mean absolute velocity error
+    // (m/s, or rad/s for yaw) in x_mean_abs_m.
+    for (const VelocitySegmentResult& v : r.velocity_tracking) {
+      ErrorStats es;
+      es.samples = static_cast<std::size_t>(v.samples);
+      es.x_mean_abs_m = v.mean_abs_error;
+      es.y_mean_abs_m = es.theta_mean_abs_deg = es.xy_mean_m = std::nan("");
+      es.x_rms_m = es.y_rms_m = es.theta_rms_deg = std::nan("");
+      row(fmt::format("{}-{:g}-{:g}Hz", v.axis, v.amplitude, v.frequency_hz), "velocity", es);
+    }
   }
 }
 
