@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# Builds the project (release preset) and runs the whole test suite through CTest.
-# Installs the Debian packages it needs first (as root). Usage: bash scripts/test.sh
+# Builds the project and runs the whole test suite through CTest: the release preset (every
+# test), then the debug preset with AddressSanitizer and UndefinedBehaviorSanitizer (the unit
+# tests: all but the end-to-end, slow and Python ones). Installs the Debian packages it needs
+# first (as root). Usage: bash scripts/test.sh   (CANEFOLLOW_SKIP_SANITIZERS=1 skips the
+# second stage).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -8,3 +11,8 @@ jobs=$(nproc 2>/dev/null || echo 2)
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$jobs"
 ctest --preset release -j "$jobs"
+if [ "${CANEFOLLOW_SKIP_SANITIZERS:-0}" != "1" ]; then
+  cmake --preset debug >/dev/null
+  cmake --build --preset debug -j "$jobs"
+  ctest --preset debug -j "$jobs" -LE "slow|e2e|python"
+fi
