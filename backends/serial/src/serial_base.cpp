@@ -1,4 +1,5 @@
 #include "canefollow/backends/serial_base.hpp"
+#include "canefollow/backends/status_from_wire.hpp"
 
 #include <array>
 #include <cmath>
@@ -78,15 +79,7 @@ std::uint32_t SerialBase::ping(double t_s) {
 void SerialBase::on_message(const protocol::Message& m, double t_s) {
   if (m.type == protocol::MsgType::kStatus) {
     const protocol::Status& s = m.status;
-    status_.valid = true;
-    status_.t_received_s = t_s;
-    status_.mcu_time_us = s.mcu_time_us;
-    for (std::size_t i = 0; i < 4; ++i) status_.w_meas_radps[i] = s.w_radps[i];
-    status_.force_n = Vec3(s.force_n[0], s.force_n[1], s.force_n[2]);
-    status_.estop_active = (s.flags & protocol::kStatusFlagEstop) != 0;
-    status_.watchdog_tripped = (s.flags & protocol::kStatusFlagWatchdog) != 0;
-    status_.motor_fault = (s.flags & protocol::kStatusFlagMotorFault) != 0;
-    status_.remote_stop = (s.flags & protocol::kStatusFlagRemoteStop) != 0;
+    apply_status(s, t_s, status_);
     // The MCU's counter wraps at 16 bits; accumulate it. A big step back is a restart.
     if (!has_mcu_rx_errors_) {
       status_.rx_errors = s.rx_errors;

@@ -1,5 +1,7 @@
 #include "canefollow/sim/sim_base.hpp"
 
+#include "canefollow/backends/status_from_wire.hpp"
+
 #include <cmath>
 
 namespace canefollow::sim {
@@ -61,17 +63,8 @@ void SimBase::drain_tx(double t_s) {
     decoder_.feed(std::span<const std::uint8_t>(tx_buffer_.data(), n),
                   [&](const protocol::Message& msg) {
                     if (msg.type != protocol::MsgType::kStatus) return;
-                    const protocol::Status& s = msg.status;
-                    status_.valid = true;
-                    status_.t_received_s = t_s;
-                    status_.mcu_time_us = s.mcu_time_us;
-                    for (std::size_t i = 0; i < 4; ++i) status_.w_meas_radps[i] = s.w_radps[i];
-                    status_.force_n = Vec3(s.force_n[0], s.force_n[1], s.force_n[2]);
-                    status_.estop_active = (s.flags & protocol::kStatusFlagEstop) != 0;
-                    status_.watchdog_tripped = (s.flags & protocol::kStatusFlagWatchdog) != 0;
-                    status_.motor_fault = (s.flags & protocol::kStatusFlagMotorFault) != 0;
-                    status_.remote_stop = (s.flags & protocol::kStatusFlagRemoteStop) != 0;
-                    status_.rx_errors = s.rx_errors;
+                    apply_status(msg.status, t_s, status_);
+                    status_.rx_errors = msg.status.rx_errors;
                   });
   }
   status_.host_rx_errors = decoder_.stats().dropped_total();
