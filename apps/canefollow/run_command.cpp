@@ -68,32 +68,8 @@ class RunObserver final : public TickObserver {
   RunObserver(const Config& cfg, TrialWriter& writer, bool quiet)
       : target_(cfg.target_body()), writer_(writer), quiet_(quiet) {}
   void on_tick(const TickRecord& rec) override {
-    const FusionOutput& fu = *rec.fusion;
     const TickCommand& cmd = *rec.command;
-    const double nan = std::nan("");
-    LogRow row;
-    row.t_s = rec.t_s;
-    row.true_body = row.true_phc = row.true_left = row.true_right = row.err = {nan, nan, nan};
-    row.robot_world = row.person_world = {nan, nan, nan};
-    row.raw_left = {fu.leg(Leg::kLeft).z.x, fu.leg(Leg::kLeft).z.y, fu.leg(Leg::kLeft).z.theta};
-    row.raw_right = {fu.leg(Leg::kRight).z.x, fu.leg(Leg::kRight).z.y, fu.leg(Leg::kRight).z.theta};
-    row.raw_phc = {fu.P_hc_raw.x, fu.P_hc_raw.y, fu.P_hc_raw.theta};
-    row.est_phc = {rec.est_phc.x, rec.est_phc.y, rec.est_phc.theta};
-    row.target = {target_.x, target_.y, target_.theta};
-    row.cmd_body = {cmd.cmd_body.vx_mps, cmd.cmd_body.vy_mps, cmd.cmd_body.wz_radps};
-    for (std::size_t i = 0; i < 4; ++i) {
-      row.cmd_w[i] = rec.wheel_command.w_radps[i];
-      row.meas_w[i] = rec.status.w_meas_radps[i];
-    }
-    row.force = {rec.status.force_n.x(), rec.status.force_n.y(), rec.status.force_n.z()};
-    row.left_tags = fu.leg(Leg::kLeft).n_used;
-    row.right_tags = fu.leg(Leg::kRight).n_used;
-    row.left_source = to_string(fu.leg(Leg::kLeft).source);
-    row.right_source = to_string(fu.leg(Leg::kRight).source);
-    row.safety_state = to_string(cmd.state);
-    row.person_vel_est = {rec.est_rate_body.x(), rec.est_rate_body.y(), rec.est_rate_body.z()};
-    row.odom = {rec.X_odom_body.x, rec.X_odom_body.y, rec.X_odom_body.theta};
-    row.detections_total = rec.detections;
+    const LogRow row = loop_log_row(rec, target_);
     writer_.write_log(row);
     write_detections(writer_, rec);
     if (cmd.has_event && !quiet_)

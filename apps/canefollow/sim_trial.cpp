@@ -212,10 +212,7 @@ class TrialObserver final : public TickObserver {
 
  private:
   void write_rows(const TickRecord& rec, const sim::WorldTruth& tr, bool scored) {
-    const FusionOutput& fu = *rec.fusion;
-    const TickCommand& cmd = *rec.command;
-    LogRow row;
-    row.t_s = rec.t_s;
+    LogRow row = loop_log_row(rec, target_);
     if (tr.person_present) {
       row.true_body = arr(tr.body_pelvis);
       row.true_phc = arr(tr.body_pointfoot);
@@ -223,31 +220,9 @@ class TrialObserver final : public TickObserver {
       row.true_right = arr(tr.body_legs[1]);
       row.err = arr(following_error(target_, tr.body_pelvis));
       row.person_world = arr(tr.X_world_pelvis);
-    } else {
-      row.true_body = row.true_phc = row.true_left = row.true_right = row.err = kNan3;
-      row.person_world = kNan3;
     }
-    row.raw_left = arr(fu.leg(Leg::kLeft).z);
-    row.raw_right = arr(fu.leg(Leg::kRight).z);
-    row.raw_phc = arr(fu.P_hc_raw);
-    row.est_phc = arr(rec.est_phc);
-    row.target = arr(target_);
-    row.cmd_body = {cmd.cmd_body.vx_mps, cmd.cmd_body.vy_mps, cmd.cmd_body.wz_radps};
-    for (std::size_t i = 0; i < 4; ++i) {
-      row.cmd_w[i] = rec.wheel_command.w_radps[i];
-      row.meas_w[i] = rec.status.w_meas_radps[i];
-    }
-    row.force = {rec.status.force_n.x(), rec.status.force_n.y(), rec.status.force_n.z()};
-    row.left_tags = fu.leg(Leg::kLeft).n_used;
-    row.right_tags = fu.leg(Leg::kRight).n_used;
-    row.left_source = to_string(fu.leg(Leg::kLeft).source);
-    row.right_source = to_string(fu.leg(Leg::kRight).source);
-    row.safety_state = to_string(cmd.state);
     row.robot_world = arr(tr.X_world_body);
-    row.person_vel_est = {rec.est_rate_body.x(), rec.est_rate_body.y(), rec.est_rate_body.z()};
-    row.odom = arr(rec.X_odom_body);
     row.segment = tr.person_present ? tr.segment_name : "";
-    row.detections_total = rec.detections;
     row.scored = scored;
     writer_->write_log(row);
 

@@ -145,6 +145,37 @@ std::filesystem::path new_run_dir(const std::filesystem::path& root, const std::
 }
 
 
+LogRow loop_log_row(const TickRecord& rec, const Pose2& target) {
+  const FusionOutput& fu = *rec.fusion;
+  const TickCommand& cmd = *rec.command;
+  const double nan = std::nan("");
+  auto arr = [](const Pose2& p) { return std::array<double, 3>{p.x, p.y, p.theta}; };
+  LogRow row;
+  row.t_s = rec.t_s;
+  row.true_body = row.true_phc = row.true_left = row.true_right = row.err = {nan, nan, nan};
+  row.robot_world = row.person_world = {nan, nan, nan};
+  row.raw_left = arr(fu.leg(Leg::kLeft).z);
+  row.raw_right = arr(fu.leg(Leg::kRight).z);
+  row.raw_phc = arr(fu.P_hc_raw);
+  row.est_phc = arr(rec.est_phc);
+  row.target = arr(target);
+  row.cmd_body = {cmd.cmd_body.vx_mps, cmd.cmd_body.vy_mps, cmd.cmd_body.wz_radps};
+  for (std::size_t i = 0; i < 4; ++i) {
+    row.cmd_w[i] = rec.wheel_command.w_radps[i];
+    row.meas_w[i] = rec.status.w_meas_radps[i];
+  }
+  row.force = {rec.status.force_n.x(), rec.status.force_n.y(), rec.status.force_n.z()};
+  row.left_tags = fu.leg(Leg::kLeft).n_used;
+  row.right_tags = fu.leg(Leg::kRight).n_used;
+  row.left_source = to_string(fu.leg(Leg::kLeft).source);
+  row.right_source = to_string(fu.leg(Leg::kRight).source);
+  row.safety_state = to_string(cmd.state);
+  row.person_vel_est = {rec.est_rate_body.x(), rec.est_rate_body.y(), rec.est_rate_body.z()};
+  row.odom = arr(rec.X_odom_body);
+  row.detections_total = rec.detections;
+  return row;
+}
+
 void write_detections(TrialWriter& writer, const TickRecord& rec) {
   const FusionOutput& fu = *rec.fusion;
     for (std::size_t k = 0; k < fu.detections.size(); ++k) {

@@ -74,6 +74,10 @@ class TrialWriter {
 };
 
 struct TickRecord;
+struct Pose2;
+/// A log.csv row with the loop's own columns filled from the tick (estimates, commands,
+/// base status, sources, state, odometry); ground-truth and world columns are NaN.
+LogRow loop_log_row(const TickRecord& rec, const Pose2& target_body);
 /// Writes one detections.csv row per (camera, tag) detection of the tick, kept or not.
 void write_detections(TrialWriter& writer, const TickRecord& rec);
 

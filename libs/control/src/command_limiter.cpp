@@ -1,4 +1,5 @@
 #include "canefollow/control/command_limiter.hpp"
+#include "canefollow/geometry/require.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,12 +10,6 @@ namespace canefollow {
 
 namespace {
 
-void require_positive(const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw std::invalid_argument(std::string(field) + " = " + std::to_string(value) +
-                                ": must be finite and > 0");
-  }
-}
 
 // Scales (x, y) so that its norm is at most `limit`.
 void clamp_norm(double& x, double& y, double limit) {

@@ -1,4 +1,5 @@
 #include "canefollow/control/safety_supervisor.hpp"
+#include "canefollow/geometry/require.hpp"
 
 #include <cmath>
 #include <stdexcept>
@@ -7,12 +8,6 @@
 namespace canefollow {
 
 namespace {
-void require_positive(const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw std::invalid_argument(std::string(field) + " = " + std::to_string(value) +
-                                ": must be finite and > 0");
-  }
-}
 }  // namespace
 
 const char* to_string(SafetyState s) noexcept {

@@ -1,4 +1,5 @@
 #include "canefollow/kinematics/mecanum.hpp"
+#include "canefollow/geometry/require.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,12 +11,6 @@
 namespace canefollow {
 
 namespace {
-void require_positive(const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw std::invalid_argument(std::string(field) + " = " + std::to_string(value) +
-                                ": must be finite and > 0");
-  }
-}
 }  // namespace
 
 bool is_finite(const BodyTwist& v) {
