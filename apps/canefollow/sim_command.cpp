@@ -27,12 +27,13 @@ struct SimCliOptions {
   bool no_figures = false;
 };
 
-/// Does the robot file set person.calf_radius_m itself? Otherwise the simulated subject's own
-/// calf radius is what the robot is told (spec/simulation.md: "by default the subject's").
-bool file_sets_calf_radius(const std::string& path) {
+/// Does the robot file set person.<key> itself? Otherwise the simulated subject's own calf
+/// radius and ankle height are what the robot is told (spec/simulation.md: "by default the
+/// subject's").
+bool file_sets_person_key(const std::string& path, const char* key) {
   try {
     const YAML::Node root = YAML::LoadFile(path);
-    return root["person"] && root["person"]["calf_radius_m"];
+    return root["person"] && root["person"][key];
   } catch (const std::exception&) {
     return false;  // load_config has already reported a bad file
   }
@@ -107,7 +108,9 @@ void add_sim_command(CLI::App& app, int& exit_code) {
     }
     TrialOptions t = opts->trial;
     t.calf_radius_from_subject =
-        opts->config_path.empty() || !file_sets_calf_radius(opts->config_path);
+        opts->config_path.empty() || !file_sets_person_key(opts->config_path, "calf_radius_m");
+    t.ankle_from_subject =
+        opts->config_path.empty() || !file_sets_person_key(opts->config_path, "ankle_below_tag_m");
     t.out_dir = opts->out.empty()
                     ? new_run_dir(std::filesystem::path("runs"),
                                     fmt::format("{}-{}-{}-{}", t.scenario, t.subject, t.ground,

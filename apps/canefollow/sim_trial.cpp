@@ -412,6 +412,11 @@ TrialResult run_trial(const Config& cfg_in, const TrialOptions& opts) {
 
   Config cfg = cfg_in;
   if (opts.calf_radius_from_subject) cfg.person.calf_radius_m = subject.calf_radius_m;
+  if (opts.ankle_from_subject) {
+    // The tags sit at the scenario's tag height (by default the cameras' mean height).
+    cfg.person.ankle_below_tag_m =
+        std::max(0.01, sim::tag_height_m(cfg, scenario) - subject.ankle_height_m);
+  }
   // Test 2 carries one tag (worn as t0 of the left calf) on a fixture: the person is that leg.
   if (scenario.kind == sim::ScenarioKind::kBenchTag) cfg.fusion.single_leg = true;
   validate(cfg);

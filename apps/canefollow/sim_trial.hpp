@@ -24,6 +24,7 @@ struct TrialOptions {
   bool quiet = false;
   bool figures = true;
   bool calf_radius_from_subject = true;
+  bool ankle_from_subject = true;  // person.ankle_below_tag_m := tag height - the subject's ankle height
   double speed_mps = 0.0;             // > 0: walk at this constant speed (Experiment 2)  // person.calf_radius_m := the subject's true radius
 };
 

@@ -63,9 +63,10 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   Pose2 est = fused.P_hc_filtered;
   Vec3 rate(fused.person_velocity.x(), fused.person_velocity.y(), fused.person_velocity.z());
   if (use_tracker_) {
-    if (newest_capture_s >= 0.0 && is_finite(fused.P_hc_raw) &&
+    if (newest_capture_s >= 0.0 && is_finite(fused.P_ankles_raw) &&
         (fused.leg(Leg::kLeft).n_used > 0 || fused.leg(Leg::kRight).n_used > 0)) {
-      tracker_.update(t_estimate_s, compose(odometry_.pose_at(t_estimate_s), fused.P_hc_raw));
+      tracker_.update(t_estimate_s,
+                      compose(odometry_.pose_at(t_estimate_s), fused.P_ankles_raw));
     }
     const double nan = std::nan("");
     est = {nan, nan, nan};

@@ -22,6 +22,12 @@ constexpr double kShankRefSpeedMps = 1.3;
 // modelled as (v / 1.3)^0.25: 0.94 at 1.0 m/s (66 deg range), 1.04 at 1.5 m/s (73 deg).
 constexpr double kShankSpeedExponent = 0.25;
 
+// Ankle plantarflexion at toe-off: about 15-20 deg (Perry & Burnfield 2010; Winter 2009,
+// ch. 4). With the foot at right angles to the shank in the neutral ankle, the foot's
+// heel-up angle to the floor is the shank's backward lean plus this plantarflexion (62 deg at
+// 1 m/s with the shank at -47 deg).
+constexpr double kToeOffPlantarflexionDeg = 15.0;
+
 // Mediolateral pelvis (centre-of-mass) excursion, Orendurff et al., J Rehabil Res Dev 2004:
 // peak-to-peak 6.99 cm at 0.7 m/s falling to 3.85 cm at 1.6 m/s. Half of it is the
 // amplitude towards each stance leg, linear in speed between those points.
@@ -93,6 +99,7 @@ GaitParameters gait_parameters(const Subject& subject, double speed_mps) {
       subject.shank_range_factor * std::pow(v / kShankRefSpeedMps, kShankSpeedExponent);
   g.shank_forward_rad = deg_to_rad(kShankForwardRefDeg) * k;
   g.shank_back_rad = deg_to_rad(kShankBackRefDeg) * k;
+  g.toe_off_foot_pitch_rad = -g.shank_back_rad + deg_to_rad(kToeOffPlantarflexionDeg);
   const double u = std::clamp((v - kSwaySlowMps) / (kSwayFastMps - kSwaySlowMps), -0.5, 1.5);
   g.sway_amplitude_m =
       subject.sway_factor * std::max(0.01, kSwayAtSlowM + u * (kSwayAtFastM - kSwayAtSlowM));
@@ -116,7 +123,7 @@ double shank_angle_rad(double leg_phase, const GaitParameters& g) {
   //   terminal swing         u_sw = 0.80  1.1 F  (knee extends, maximum forward)
   //   heel strike            u_sw = 1     +F
   const std::array<double, kKnots> x = {
-      0.0, 0.17 * b, 0.65 * b, b, b + 0.45 * (1.0 - b), b + 0.80 * (1.0 - b), 1.0};
+      0.0, 0.17 * b, kHeelOffStanceFraction * b, b, b + 0.45 * (1.0 - b), b + 0.80 * (1.0 - b), 1.0};
   const std::array<double, kKnots> y = {f, 0.85 * f, 0.25 * back, back, 0.0, 1.1 * f, f};
   return pchip_periodic(x, y, p);
 }

@@ -11,10 +11,16 @@ constexpr int kLeft = 0;
 constexpr int kRight = 1;
 // Below this commanded speed the person stands (m/s).
 constexpr double kStandSpeedMps = 0.05;
-// Peak ankle lift in swing above its standing height: foot clearance is only 1-2 cm at the
-// toe, but the ankle itself rises by about 0.1 m after toe-off (Winter 1992, "Foot
-// trajectory in human gait"); 0.08 m at the middle of a minimum-jerk arc is an estimate.
-constexpr double kAnkleLiftM = 0.08;
+// Ankle lift in swing above the straight descent from its toe-off height to the landing:
+// the ankle leaves the floor already raised by the heel rise (about 8 cm) and rises a little
+// more in initial swing before falling to heel strike (the ankle marker peaks about 0.1 m
+// above its standing height, Winter 1992, "Foot trajectory in human gait"). An estimate.
+constexpr double kAnkleLiftM = 0.03;
+// Forefoot pivot of the heel rise: the metatarsal heads lie about 0.72 of the foot length
+// from the heel and the ankle joint about 0.22 of it (foot length 0.152 H, Winter 2009,
+// Fig. 4.1; ankle 0.05-0.06 m ahead of the heel): 0.50 x 0.152 H = 0.076 H ahead of the ankle.
+constexpr double kForefootPerHeight = 0.076;
+
 // Phase of the fore-aft speed maximum after heel strike (fraction of the stride): the
 // centre of mass is fastest in double support (Cavagna et al. 1977).
 constexpr double kFastestPhase = 0.05;
@@ -31,6 +37,17 @@ double frac(double x) {
 double min_jerk(double u) {
   u = std::clamp(u, 0.0, 1.0);
   return u * u * u * (10.0 + u * (-15.0 + 6.0 * u));
+}
+
+// Quintic from p0 with velocity v0 (per unit of u) and zero acceleration to p1 at rest
+// (zero velocity and acceleration): the swing of a foot that leaves the floor moving.
+// Basis: h00 = 1 - 10u^3 + 15u^4 - 6u^5, h10 = u - 6u^3 + 8u^4 - 3u^5, h01 = 1 - h00.
+Vec3 quintic_from_moving(const Vec3& p0, const Vec3& v0, const Vec3& p1, double u) {
+  u = std::clamp(u, 0.0, 1.0);
+  const double u3 = u * u * u;
+  const double h01 = u3 * (10.0 + u * (-15.0 + 6.0 * u));
+  const double h10 = u + u3 * (-6.0 + u * (8.0 - 3.0 * u));
+  return p0 + h01 * (p1 - p0) + h10 * v0;
 }
 
 double clamped_normal(std::mt19937& rng, std::normal_distribution<double>& n01) {
@@ -64,11 +81,46 @@ double Person::leg_phase(int leg) const {
   return frac(leg == kRight ? phase_ : phase_ - 0.5);
 }
 
+void Person::stance_ankle(const Foot& f, double lp, double walking, Vec3& p_ankle,
+                          Vec3& v_ankle, double& pitch_rad) const {
+  // Heel rise: from heel-off to toe-off the foot rolls over the metatarsal heads, its
+  // heel-up angle growing from 0 to the toe-off angle (accelerating, quadratic in time),
+  // which carries the ankle forward and up: with the forefoot pivot d ahead of the ankle and
+  // the ankle a above the floor, the ankle moves by
+  //   fwd (d (1 - cos phi) + a sin phi) + up (d sin phi - a (1 - cos phi)).
+  const double beta = gait_.stance_fraction;
+  const double u_off = kHeelOffStanceFraction;
+  const double w = std::clamp((lp / beta - u_off) / (1.0 - u_off), 0.0, 1.0);
+  const double phi_to = walking * gait_.toe_off_foot_pitch_rad;
+  const double phi = phi_to * w * w;
+  // dphi/dt = phi_to 2 w dw/dt, dw/dt = phase rate / ((1 - u_off) beta).
+  const double phi_dot = w > 0.0 && w < 1.0 + 1e-12
+                             ? phi_to * 2.0 * w * phase_rate_per_s_ / ((1.0 - u_off) * beta)
+                             : 0.0;
+  const double d = kForefootPerHeight * subject_.height_m;
+  const double a = subject_.ankle_height_m;
+  const double h = state_.X_world_pelvis.theta;
+  const Vec3 fwd(std::cos(h), std::sin(h), 0.0);
+  const Vec3 up = Vec3::UnitZ();
+  const double c = std::cos(phi);
+  const double sn = std::sin(phi);
+  p_ankle = f.p_hold + (d * (1.0 - c) + a * sn) * fwd + (d * sn - a * (1.0 - c)) * up;
+  v_ankle = phi_dot * ((d * sn + a * c) * fwd + (d * c - a * sn) * up);
+  pitch_rad = phi;
+}
+
 void Person::plan_swing(int leg) {
   Foot& f = feet_[static_cast<std::size_t>(leg)];
-  f.stance = false;
-  f.p_from = f.p_hold;
   const double beta = gait_.stance_fraction;
+  {
+    // The foot leaves the floor where and as fast as the heel rise left its ankle.
+    const double walking =
+        std::sqrt(std::clamp(speed_ / std::max(gait_speed_, 1e-9), 0.0, 1.0));
+    double pitch = 0.0;
+    stance_ankle(f, beta, walking, f.p_from, f.v_from, pitch);
+    f.ground_z_from = f.p_hold.z() - subject_.ankle_height_m;
+  }
+  f.stance = false;
   const double t_swing = (1.0 - beta) * gait_.stride_time_s * stride_time_factor_;
   double s_to = 0.0;
   if (mode_ == PersonMode::kStopping) {
@@ -177,7 +229,8 @@ void Person::step(double dt_s, double speed_cmd_mps, const Vec2& lurch_m, double
 
   // Stride phase; toe-offs plan the swing, heel strikes plant the foot.
   const double old_phase = phase_;
-  phase_ += cadence_gain * dt_s / (gait_.stride_time_s * stride_time_factor_);
+  phase_rate_per_s_ = cadence_gain / (gait_.stride_time_s * stride_time_factor_);
+  phase_ += phase_rate_per_s_ * dt_s;
   const double beta = gait_.stance_fraction;
   for (int leg = 0; leg < 2; ++leg) {
     const double offset = leg == kRight ? 0.0 : 0.5;
@@ -232,10 +285,20 @@ void Person::update_state() {
     LegState& ls = st.legs[static_cast<std::size_t>(leg)];
     const double lp = leg_phase(leg);
     Vec3 ankle = f.p_hold;
-    if (!f.stance) {
+    double foot_pitch = 0.0;
+    double ground_z = f.p_hold.z() - subject_.ankle_height_m;
+    if (f.stance) {
+      Vec3 v_unused = Vec3::Zero();
+      stance_ankle(f, lp, walking, ankle, v_unused, foot_pitch);
+    } else {
+      // The swing leaves with the toe-off velocity (scaled to the swing's duration in phase
+      // units) and lands at rest.
       const double u = std::clamp((lp - beta) / (1.0 - beta), 0.0, 1.0);
-      ankle = f.p_from + min_jerk(u) * (f.p_to - f.p_from);
+      const double t_swing_s = (1.0 - beta) / std::max(phase_rate_per_s_, 1e-9);
+      ankle = quintic_from_moving(f.p_from, t_swing_s * f.v_from, f.p_to, u);
       ankle.z() += kAnkleLiftM * walking * std::sin(kPi * u);
+      const double ground_to = f.p_to.z() - subject_.ankle_height_m;
+      ground_z = f.ground_z_from + min_jerk(u) * (ground_to - f.ground_z_from);
     }
     ankle -= belt3;
     const double alpha = walking * shank_angle_rad(lp, gait_);
@@ -252,6 +315,8 @@ void Person::update_state() {
     ls.X_world_leg.translation() =
         ankle + (options_.attachment_height_m - subject_.ankle_height_m) * z_axis;
     ls.shank_angle_rad = alpha;
+    ls.foot_pitch_rad = foot_pitch;
+    ls.ground_z_m = ground_z;
     ls.stance = f.stance;
   }
 }
@@ -259,7 +324,7 @@ void Person::update_state() {
 Pose3 Person::calf_axis_at_height(LegSide leg, double height_m) const {
   const LegState& ls = state_.legs[static_cast<std::size_t>(leg)];
   const Vec3 z_axis = ls.X_world_leg.linear().col(2);
-  const double ground_z = ls.p_world_ankle.z() - subject_.ankle_height_m;
+  const double ground_z = ls.ground_z_m;
   const double along = (ground_z + height_m - ls.p_world_ankle.z()) / z_axis.z();
   Pose3 X = ls.X_world_leg;
   X.translation() = ls.p_world_ankle + along * z_axis;

@@ -28,17 +28,18 @@ Path make_path(const Scenario& sc) {
   return Path({floor}, sc.start);
 }
 
-double mean_camera_height(const Config& c) {
-  double z = 0.0;
-  for (const CameraConfig& cam : c.cameras) z += cam.xyz_m.z();
-  return c.cameras.empty() ? 0.30 : z / static_cast<double>(c.cameras.size());
-}
-
 Pose2 body_pose2_of(const Pose3& X_body_x) {
   return {X_body_x.translation().x(), X_body_x.translation().y(), yaw_zyx(X_body_x.linear())};
 }
 
 }  // namespace
+
+double tag_height_m(const Config& c, const Scenario& scenario) {
+  if (scenario.tag_height_m > 0.0) return scenario.tag_height_m;
+  double z = 0.0;
+  for (const CameraConfig& cam : c.cameras) z += cam.xyz_m.z();
+  return c.cameras.empty() ? 0.30 : z / static_cast<double>(c.cameras.size());
+}
 
 SimWorld::SimWorld(const Config& config, const Scenario& scenario, const Subject& subject,
                    Ground ground, std::uint64_t seed, const SimParameters& params)
@@ -60,8 +61,7 @@ SimWorld::SimWorld(const Config& config, const Scenario& scenario, const Subject
   subject_speed_mps_ = walks && scenario_.speed.mode == SpeedProfile::Mode::kSubject
                            ? subject_.speed_for_trial(scenario_.speed.trial)
                            : 1.0;
-  const double tag_height =
-      scenario_.tag_height_m > 0.0 ? scenario_.tag_height_m : mean_camera_height(config_);
+  const double tag_height = tag_height_m(config_, scenario_);
 
   // The tags as worn: X_leg_tag = inverse of eqs. 3-4 with the subject's TRUE calf radius
   // (the robot's config may be told a different one), mirrored for side: left.

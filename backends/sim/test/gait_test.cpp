@@ -67,25 +67,54 @@ TEST(Person, PelvisAdvancesAtTheCommandedMeanSpeed) {
   EXPECT_NEAR(w.person.state().s_m - s0, 60.0, 0.1);
 }
 
-TEST(Person, StanceAnkleStaysFixedInTheWorld) {
+TEST(Person, StanceAnkleStaysFixedUntilHeelOffThenRollsOverTheForefoot) {
   Walk w(100.0);
   const double dt = 0.002;
   for (int i = 0; i < 2000; ++i) w.person.step(dt, 1.0);
-  int checked = 0;
+  const GaitParameters& g = w.person.gait();
+  const Subject& subj = w.person.subject();
+  // Hand-checked heel rise at 1.0 m/s for the 1.70 m reference subject (person.cpp,
+  // gait.cpp): forefoot pivot d = 0.076 x 1.70 = 0.1292 m ahead of the ankle, ankle height
+  // a = 0.039 x 1.70 = 0.0663 m; toe-off foot angle = the shank's back lean
+  // 50 x (1.0 / 1.3)^0.25 = 46.83 deg plus 15 deg of plantarflexion = 61.83 deg. The ankle
+  // rises by d sin(phi) - a (1 - cos(phi)) = 0.0789 m and moves forward by
+  // d (1 - cos(phi)) + a sin(phi) = 0.1266 m by toe-off.
+  EXPECT_NEAR(rad_to_deg(g.toe_off_foot_pitch_rad), 61.83, 0.01);
+  EXPECT_NEAR(subj.height_m, 1.70, 1e-12);
+  int fixed_checked = 0;
+  int toe_offs = 0;
+  std::array<Vec3, 2> flat{};
+  std::array<bool, 2> have_flat{false, false};
   for (int i = 0; i < 5000; ++i) {
     const PersonState before = w.person.state();
     w.person.step(dt, 1.0);
     const PersonState& after = w.person.state();
-    for (int leg = 0; leg < 2; ++leg) {
-      const auto& a = before.legs[static_cast<std::size_t>(leg)];
-      const auto& b = after.legs[static_cast<std::size_t>(leg)];
-      if (a.stance && b.stance) {
+    for (std::size_t leg = 0; leg < 2; ++leg) {
+      const auto& a = before.legs[leg];
+      const auto& b = after.legs[leg];
+      if (a.stance && b.stance && b.foot_pitch_rad == 0.0) {
+        // Foot flat: planted.
         EXPECT_LT((a.p_world_ankle - b.p_world_ankle).norm(), 1e-12);
-        ++checked;
+        flat[leg] = b.p_world_ankle;
+        have_flat[leg] = true;
+        ++fixed_checked;
+      }
+      if (a.stance && !b.stance && have_flat[leg]) {
+        // Toe-off: the last stance ankle against the flat-foot ankle (the last tick reaches
+        // the toe-off angle to within about 1 deg: 2 mm).
+        const Vec3 d = a.p_world_ankle - flat[leg];
+        EXPECT_NEAR(d.x(), 0.1266, 0.005);  // the path runs along +x
+        EXPECT_NEAR(d.z(), 0.0789, 0.005);
+        // The swing leaves from there, moving: no jump between the ticks.
+        EXPECT_LT((b.p_world_ankle - a.p_world_ankle).norm(), 0.01);
+        EXPECT_GT(b.p_world_ankle.x(), a.p_world_ankle.x());
+        ++toe_offs;
+        have_flat[leg] = false;
       }
     }
   }
-  EXPECT_GT(checked, 5000);  // stance is about 60 % of each leg's time
+  EXPECT_GT(fixed_checked, 3000);  // the foot is flat for about 0.65 of a 61 % stance
+  EXPECT_GE(toe_offs, 14);         // 10 s at 1.3 s per stride, both legs
 }
 
 TEST(Person, LegMidpointOscillatesAroundThePelvisByAboutHalfAStep) {

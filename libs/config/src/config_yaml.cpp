@@ -735,6 +735,9 @@ Table<Config> make_root_table() {
       CF_PARAM(attachment.l_t_m, positive(), "eqs. 3-4 l_t: attachment size, m"),
       CF_PARAM(attachment.d_t_m, positive(), "eqs. 3-4 d_t: attachment size, m"),
       CF_PARAM(person.calf_radius_m, positive(), "eqs. 3-4 l_l: calf radius at tag height, m"),
+      CF_PARAM(person.ankle_below_tag_m, positive(),
+               "fusion.track_ankles: distance along the calf axis from the tag attachment down "
+               "to the ankle joint (tag height minus ankle height), m"),
       CF_PARAM(detection_region.x_m, min_not_above_max(),
                "eq. 2 region R1 along body x: tags outside are dropped, m"),
       CF_PARAM(detection_region.y_m, min_not_above_max(),
@@ -761,6 +764,10 @@ Table<Config> make_root_table() {
       CF_PARAM(fusion.heading_from_walking, any_value(),
                "the person's heading is their walking direction (from the tracker's velocity) "
                "rather than the calf yaw, which swings with gait (auto: improved)"),
+      CF_PARAM(fusion.track_ankles, any_value(),
+               "the person tracker follows the midpoint of the ankles (each calf axis followed "
+               "down by person.ankle_below_tag_m) instead of the calves at tag height, which "
+               "lead the body by the knee's flexion (auto: improved)"),
       CF_PARAM(fusion.single_leg, any_value(),
                "bench Test 2 only: P_hc is the left leg's state (a single tag on a fixture) "
                "instead of the midpoint of the legs (eq. 11)"),

@@ -37,6 +37,7 @@ FusionSwitches FusionSwitches::from(const Config& cfg) {
   s.circular_mean = resolve(cfg.fusion.circular_mean, cfg.method);
   s.reject_flip = resolve(cfg.fusion.reject_flip, cfg.method);
   s.kalman = resolve(cfg.fusion.kalman, cfg.method);
+  s.track_ankles = resolve(cfg.fusion.track_ankles, cfg.method);
   return s;
 }
 
@@ -90,8 +91,9 @@ void LegFusion::reset() {
   filtered_prev_ = kNaNPose;
   out_.detections.clear();
   for (auto& l : out_.legs) l = LegEstimate{kNaNPose, LegSource::kLost, 0, kNaNVec3};
-  out_.P_hc_raw = out_.P_hc_filtered = kNaNPose;
+  out_.P_hc_raw = out_.P_hc_filtered = out_.P_ankles_raw = kNaNPose;
   out_.person_velocity = kNaNVec3;
+  ankle_offset_ = {Vec2::Zero(), Vec2::Zero()};
 }
 
 Pose3 LegFusion::X_body_leg_of(const TagPose& pose, int solution) const {
@@ -133,7 +135,7 @@ int LegFusion::select_solution(const TagPose& pose, const Pose2* reference) cons
 }
 
 bool LegFusion::fuse_leg_measurement(Leg leg, const LegTick& tick, std::span<const TagPose> poses,
-                                     Pose2& z) {
+                                     Pose2& z, Vec3& calf_axis) {
   if (tick.n == 0) return false;
   const auto& records = out_.detections;
   if (sw_.joint_solve) {
@@ -174,13 +176,17 @@ bool LegFusion::fuse_leg_measurement(Leg leg, const LegTick& tick, std::span<con
     }
     if (!std::isfinite(best_rms)) return false;
     z = leg_state(best);
+    calf_axis = best.linear().col(2);
     return true;
   }
   // Eqs. 5-8: the mean over the leg's detections of z = [x, y, J_Theta(R_body_leg)].
   double sx = 0.0, sy = 0.0, st = 0.0, ss = 0.0, sc = 0.0;
+  Vec3 axis_sum = Vec3::Zero();
   for (int k = 0; k < tick.n; ++k) {
     const auto r = static_cast<std::size_t>(tick.records[static_cast<std::size_t>(k)]);
-    const Pose2 zi = leg_state(X_body_leg_of(poses[r], records[r].solution));
+    const Pose3 X_body_leg = X_body_leg_of(poses[r], records[r].solution);
+    axis_sum += X_body_leg.linear().col(2);
+    const Pose2 zi = leg_state(X_body_leg);
     sx += zi.x;
     sy += zi.y;
     st += zi.theta;
@@ -193,6 +199,7 @@ bool LegFusion::fuse_leg_measurement(Leg leg, const LegTick& tick, std::span<con
   // Eq. 8: the paper's arithmetic mean of theta; the improved method's circular mean.
   z.theta = sw_.circular_mean ? std::atan2(ss, sc) : st / n;
   if (sw_.circular_mean && ss == 0.0 && sc == 0.0) return false;
+  calf_axis = axis_sum.norm() > 1e-9 ? Vec3(axis_sum.normalized()) : Vec3::UnitZ();
   return true;
 }
 
@@ -266,7 +273,17 @@ const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses
   std::array<Pose2, 2> fix{};
   std::array<bool, 2> have_fix{false, false};
   for (std::size_t l = 0; l < 2; ++l) {
-    have_fix[l] = fuse_leg_measurement(static_cast<Leg>(l), ticks[l], poses, fix[l]);
+    Vec3 calf_axis = Vec3::UnitZ();
+    have_fix[l] = fuse_leg_measurement(static_cast<Leg>(l), ticks[l], poses, fix[l], calf_axis);
+    // The ankle lies ankle_below_tag_m down the calf axis from the attachment. Only the
+    // sagittal lean is followed (the shank's swing about the knee, along the leg's own
+    // heading): a leg whose top leans forward by the shank angle alpha has its ankle
+    // sin(alpha) x length behind the tag point. The frontal-plane lean is a few degrees in
+    // gait and, seen from the side, mostly the fix's noise.
+    if (have_fix[l] && calf_axis.allFinite() && calf_axis.z() > 0.1) {
+      const Vec2 fwd(std::cos(fix[l].theta), std::sin(fix[l].theta));
+      ankle_offset_[l] = -cfg_.person.ankle_below_tag_m * calf_axis.head<2>().dot(fwd) * fwd;
+    }
   }
 
   std::array<LegEstimate, 2>& legs = out_.legs;
@@ -354,6 +371,15 @@ const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses
     out_.P_hc_raw = zl;
   } else {
     out_.P_hc_raw = kNaNPose;
+  }
+  legs[0].p_ankle_offset = ankle_offset_[0];
+  legs[1].p_ankle_offset = ankle_offset_[1];
+  out_.P_ankles_raw = out_.P_hc_raw;
+  // A bench fixture's single tag is not on a calf: nothing to follow down.
+  if (sw_.track_ankles && !cfg_.fusion.single_leg && is_finite(out_.P_hc_raw)) {
+    const Vec2 mid = 0.5 * (ankle_offset_[0] + ankle_offset_[1]);
+    out_.P_ankles_raw.x += mid.x();
+    out_.P_ankles_raw.y += mid.y();
   }
 
   // Low-pass, theta unwrapped before filtering.

@@ -135,6 +135,37 @@ TEST(LegFusionScene, NoiselessTiltedShankIsRecoveredByBothMethods) {
   }
 }
 
+TEST(LegFusionScene, TrackAnklesFollowsEachCalfAxisDownToTheAnkleAlongTheLegsHeading) {
+  // Both shanks lean 30 deg with the knee ahead (pitch +30 about the leg's y: the calf axis'
+  // top points forward), the left leg yawed 10 deg. The ankle is ankle_below_tag_m = 0.23 m
+  // down the axis: 0.23 sin(30 deg) = 0.115 m behind the tag point along the leg's heading:
+  // left (-0.115 cos 10, -0.115 sin 10) = (-0.1133, -0.0200), right (-0.115, 0); their mean
+  // moves P_hc by (-0.1141, -0.0100).
+  const LegPose left{Vec3(0.40, 0.55, 0.30), deg_to_rad(10.0), deg_to_rad(30.0)};
+  const LegPose right{Vec3(0.30, 0.35, 0.30), 0.0, deg_to_rad(30.0)};
+  for (Method m : {Method::kPaper, Method::kImproved}) {
+    for (Switch sw : {Switch::kAuto, Switch::kOn}) {
+      Config cfg = config_for(m);
+      cfg.fusion.track_ankles = sw;
+      ASSERT_NEAR(cfg.person.ankle_below_tag_m, 0.23, 1e-12);
+      LegFusion fusion(cfg);
+      const FusionOutput& out = fusion.update(0.0, render(cfg, left, right, 0.0, nullptr));
+      const bool on = sw == Switch::kOn || m == Method::kImproved;
+      const double dx = out.P_ankles_raw.x - out.P_hc_raw.x;
+      const double dy = out.P_ankles_raw.y - out.P_hc_raw.y;
+      EXPECT_NEAR(dx, on ? -0.1141 : 0.0, 0.002) << static_cast<int>(m);
+      EXPECT_NEAR(dy, on ? -0.0100 : 0.0, 0.002) << static_cast<int>(m);
+      EXPECT_EQ(out.P_ankles_raw.theta, out.P_hc_raw.theta);
+      // The legs report their ankle offset either way; only the tracker input depends on the switch.
+      EXPECT_NEAR(out.leg(Leg::kRight).p_ankle_offset.x(), -0.115, 0.002);
+      // A leg unseen keeps its last offset (the ankle's lean of its latest fix).
+      const FusionOutput& next =
+          fusion.update(1.0 / 120.0, render(cfg, left, right, 0.0, nullptr, true, false));
+      EXPECT_NEAR(next.leg(Leg::kRight).p_ankle_offset.x(), -0.115, 0.002);
+    }
+  }
+}
+
 TEST(LegFusionScene, WithPixelNoiseTheImprovedFixIsMoreAccurateThanThePapers) {
   // 0.3 px corner noise, 200 trials of random leg placements around the default scene; each
   // trial a fresh pipeline (so the Kalman filter does not average over trials: this compares

@@ -8,6 +8,12 @@
 
 namespace canefollow::sim {
 
+/// Heel-off, as a fraction of stance: the heel leaves the floor and the foot rolls over the
+/// forefoot until toe-off (terminal stance begins at about 31 % of the cycle and the heel
+/// rises through it, Perry & Burnfield, Gait Analysis, 2nd ed. 2010, ch. 4; 0.65 x a 61 %
+/// stance is 40 % of the cycle).
+inline constexpr double kHeelOffStanceFraction = 0.65;
+
 struct GaitParameters {
   double speed_mps = 0.0;
   double cadence_steps_per_min = 0.0;
@@ -18,6 +24,7 @@ struct GaitParameters {
   double step_width_m = 0.0;
   double shank_forward_rad = 0.0;   // shank angle at heel strike (foot ahead of the knee)
   double shank_back_rad = 0.0;      // shank angle at toe-off (negative: foot behind)
+  double toe_off_foot_pitch_rad = 0.0;  // heel-up angle of the foot to the floor at toe-off
   double sway_amplitude_m = 0.0;    // lateral pelvis excursion towards the stance leg
   double speed_fluctuation = 0.0;   // fore-aft pelvis speed swing, fraction of the mean
   double calf_yaw_swing_rad = 0.0;  // amplitude of the calf's axial rotation

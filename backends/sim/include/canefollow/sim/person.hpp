@@ -34,6 +34,8 @@ struct LegState {
   Vec3 p_world_ankle = Vec3::Zero();
   Vec3 p_world_knee = Vec3::Zero();
   double shank_angle_rad = 0.0;  // sagittal, + when the ankle is ahead of the knee
+  double foot_pitch_rad = 0.0;   // heel rise about the forefoot in late stance (+ heel up)
+  double ground_z_m = 0.0;       // floor height under the leg
   bool stance = true;
 };
 
@@ -85,12 +87,18 @@ class Person {
  private:
   struct Foot {
     Vec3 p_hold = Vec3::Zero();  // current foothold (ankle position in stance)
-    Vec3 p_from = Vec3::Zero();  // swing start
+    Vec3 p_from = Vec3::Zero();  // swing start (the heel-risen ankle at toe-off)
+    Vec3 v_from = Vec3::Zero();  // ankle velocity at toe-off (m/s)
+    double ground_z_from = 0.0;  // floor height under the toe-off foothold
     Vec3 p_to = Vec3::Zero();    // swing target
     double s_to = 0.0;           // arc length of the target
     bool stance = true;
   };
   double leg_phase(int leg) const;
+  /// Ankle of a stance foot rolled over its forefoot by the heel rise at leg phase `lp`,
+  /// with its velocity; `walking` scales the rise (0 when standing).
+  void stance_ankle(const Foot& f, double lp, double walking, Vec3& p_ankle, Vec3& v_ankle,
+                    double& pitch_rad) const;
   void plan_swing(int leg);
   void land(int leg);
   void update_state();
@@ -109,6 +117,7 @@ class Person {
   double s_final_ = 0.0;             // stopping point when stopping
   double belt_m_ = 0.0;              // treadmill: distance the belt has carried the person
   double phase_ = 0.0;               // stride phase
+  double phase_rate_per_s_ = 1.0;    // d(phase)/dt of the current stride
   double stride_time_factor_ = 1.0;  // this stride's random time factor
   Vec2 lurch_m_ = Vec2::Zero();
   PersonMode mode_ = PersonMode::kStanding;

@@ -28,6 +28,10 @@
 
 namespace canefollow::sim {
 
+/// Height of the tags above the floor (shank vertical): the scenario's, else the cameras' mean
+/// height (the paper puts the tags at camera height).
+double tag_height_m(const Config& config, const Scenario& scenario);
+
 /// The handle between the user's hand and the robot (spec/simulation.md, "The robot").
 struct HandleParameters {
   // Horizontal stiffness of the arm holding the handle: human arm endpoint stiffness is

@@ -67,6 +67,9 @@ struct AttachmentConfig {
 
 struct PersonConfig {
   double calf_radius_m = 0.050;  // eqs. 3-4, l_l
+  // Along the calf axis from the attachment down to the ankle joint centre (tag height minus
+  // ankle height with the shank vertical; 0.30 - 0.039 x 1.70 m for the default cameras).
+  double ankle_below_tag_m = 0.23;
 };
 
 struct RangeConfig {
@@ -134,6 +137,7 @@ struct FusionConfig {
   Switch kalman = Switch::kAuto;          // per-leg constant-velocity Kalman filter
   Switch odom_tracker = Switch::kAuto;    // person tracker in the odom frame (wheel odometry)
   Switch heading_from_walking = Switch::kAuto;  // heading from the walking direction
+  Switch track_ankles = Switch::kAuto;  // the tracker follows the ankles' midpoint, not the calves'
   TrackerConfig tracker;
   bool single_leg = false;  // bench Test 2: P_hc is the left leg's state alone (one tag on a
                             // fixture, no second leg), instead of eq. 11's midpoint

@@ -34,6 +34,9 @@ struct LegEstimate {
   LegSource source = LegSource::kLost;
   int n_used = 0;  // (camera, tag) detections that entered this tick's fix
   Vec3 velocity;   // [vx, vy, omega] in m/s, rad/s; NaN when unknown
+  // track_ankles: body-frame xy from the calf axis at the attachment to the ankle, along the
+  // axis of the latest fix (held while the leg is unseen; zero before the first fix).
+  Vec2 p_ankle_offset = Vec2::Zero();
 };
 
 struct FusionOutput {
@@ -41,6 +44,7 @@ struct FusionOutput {
   std::array<LegEstimate, 2> legs{};  // indexed by Leg::kLeft, Leg::kRight
   std::vector<DetectionRecord> detections;
   Pose2 P_hc_raw;        // eq. 11; NaN until both legs have a state
+  Pose2 P_ankles_raw;    // P_hc_raw moved to the ankles' midpoint (track_ankles; else = P_hc_raw)
   Pose2 P_hc_filtered;   // Butterworth low-pass of P_hc_raw (theta unwrapped first)
   Vec3 person_velocity;  // body frame [vx, vy, omega] (m/s, rad/s); NaN when unknown
   bool valid() const { return is_finite(P_hc_filtered); }
@@ -53,6 +57,7 @@ struct FusionSwitches {
   bool circular_mean = false;
   bool reject_flip = false;
   bool kalman = false;
+  bool track_ankles = false;
   static FusionSwitches from(const Config& cfg);
 };
 
@@ -84,7 +89,10 @@ class LegFusion {
     std::array<int, 16> records{};  // indices of used detections (records match poses 1:1)
     int n = 0;
   };
-  bool fuse_leg_measurement(Leg leg, const LegTick& tick, std::span<const TagPose> poses, Pose2& z);
+  /// The leg's fix of this tick (eqs. 5-8, or the joint solve) and the calf axis' unit vector
+  /// (body frame, pointing up the calf) of that fix.
+  bool fuse_leg_measurement(Leg leg, const LegTick& tick, std::span<const TagPose> poses, Pose2& z,
+                            Vec3& calf_axis);
   CornerSet corners_;
 
   Config cfg_;
@@ -95,6 +103,7 @@ class LegFusion {
   OcclusionParams occlusion_;
   std::array<LegWindow, 2> windows_{};
   std::array<LegKalman, 2> kalman_;
+  std::array<Vec2, 2> ankle_offset_{Vec2::Zero(), Vec2::Zero()};
   ButterworthDesign design_;
   std::array<ButterworthFilter, 3> lowpass_;
   double theta_unwrapped_ = 0.0;
