@@ -109,6 +109,8 @@ struct Accumulators {
   ErrorTriple stats() const { return {tracking.stats(), pointfoot.stats(), self.stats()}; }
 };
 
+const Pose2 kNaNPose2{std::nan(""), std::nan(""), std::nan("")};
+
 /// Logs every tick, accumulates the summary's statistics (constant memory).
 class TrialObserver final : public TickObserver {
  public:
@@ -126,6 +128,7 @@ class TrialObserver final : public TickObserver {
     const sim::WorldTruth& tr = world_.truth();
     const FusionOutput& fu = *rec.fusion;
     const TickCommand& cmd = *rec.command;
+    if (tr.person_present) remember_pointfoot(rec.t_s, tr.body_pointfoot);
     ++frames_;
     const bool left_seen = fu.leg(Leg::kLeft).n_used > 0;
     const bool right_seen = fu.leg(Leg::kRight).n_used > 0;
@@ -142,8 +145,9 @@ class TrialObserver final : public TickObserver {
       overall_.add(target_, tr, rec.est_phc);
       if (tr.segment >= 0 && static_cast<std::size_t>(tr.segment) < segments_.size())
         segments_[static_cast<std::size_t>(tr.segment)].add(target_, tr, rec.est_phc);
-      estimation_.add(tr.body_pointfoot.x - fu.P_hc_raw.x, tr.body_pointfoot.y - fu.P_hc_raw.y,
-                      wrap_angle(tr.body_pointfoot.theta - fu.P_hc_raw.theta));
+      const Pose2 truth = pointfoot_at(fu.t_s);
+      estimation_.add(truth.x - fu.P_hc_raw.x, truth.y - fu.P_hc_raw.y,
+                      wrap_angle(truth.theta - fu.P_hc_raw.theta));
       if (!have_first_) {
         first_distance_m_ = tr.distance_m;
         t_first_s_ = rec.t_s;
@@ -211,6 +215,35 @@ class TrialObserver final : public TickObserver {
   double last_t_s() const { return t_prev_; }
 
  private:
+  // The raw estimate describes the world at the frames' capture time, 20-30 ms before the
+  // tick (spec/simulation.md: capture-to-processing latency): it is scored against the truth
+  // of that time, interpolated between the ticks around it (a swinging calf moves 6 cm in
+  // 20 ms). A ring of the last ticks' truths, constant memory.
+  void remember_pointfoot(double t_s, const Pose2& p) {
+    history_[history_next_] = {t_s, p};
+    history_next_ = (history_next_ + 1) % history_.size();
+    history_size_ = std::min(history_size_ + 1, history_.size());
+  }
+  Pose2 pointfoot_at(double t_s) const {
+    if (history_size_ == 0) return kNaNPose2;
+    const std::size_t n = history_.size();
+    const std::size_t newest = (history_next_ + n - 1) % n;
+    // Walk back from the newest tick to the first one at or before t_s.
+    for (std::size_t k = 0; k < history_size_; ++k) {
+      const std::size_t i = (newest + n - k) % n;
+      if (history_[i].first <= t_s) {
+        if (k == 0) return history_[i].second;
+        const auto& a = history_[i];
+        const auto& b = history_[(i + 1) % n];
+        const double u = b.first > a.first ? (t_s - a.first) / (b.first - a.first) : 0.0;
+        return {a.second.x + u * (b.second.x - a.second.x),
+                a.second.y + u * (b.second.y - a.second.y),
+                wrap_angle(a.second.theta + u * wrap_angle(b.second.theta - a.second.theta))};
+      }
+    }
+    return history_[(newest + n - (history_size_ - 1)) % n].second;  // older than the ring
+  }
+
   void write_rows(const TickRecord& rec, const sim::WorldTruth& tr, bool scored) {
     LogRow row = loop_log_row(rec, target_);
     if (tr.person_present) {
@@ -222,6 +255,9 @@ class TrialObserver final : public TickObserver {
       row.person_world = arr(tr.X_world_pelvis);
     }
     row.robot_world = arr(tr.X_world_body);
+    row.t_capture_s = rec.fusion->t_s;
+    row.true_phc_capture = tr.person_present ? arr(pointfoot_at(rec.fusion->t_s))
+                                             : arr(kNaNPose2);
     row.segment = tr.person_present ? tr.segment_name : "";
     row.scored = scored;
     writer_->write_log(row);
@@ -253,6 +289,9 @@ class TrialObserver final : public TickObserver {
   BaseStatus last_status_;
   double next_progress_s_ = 0.0;
   double next_flush_s_ = 1.0;
+  std::array<std::pair<double, Pose2>, 64> history_{};  // 0.53 s at 120 Hz
+  std::size_t history_next_ = 0;
+  std::size_t history_size_ = 0;
 };
 
 sim::Ground parse_ground_option(const std::string& g) {

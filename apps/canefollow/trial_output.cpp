@@ -59,7 +59,8 @@ TrialWriter::TrialWriter(const std::filesystem::path& dir) : dir_(dir) {
       "robot_world_theta_rad,person_world_x_m,person_world_y_m,person_world_theta_rad,"
       "person_vel_est_x_mps,person_vel_est_y_mps,person_vel_est_wz_radps,odom_x_m,odom_y_m,"
       "odom_theta_rad,segment,"
-      "detections_total,scored\n",
+      "detections_total,scored,t_capture_s,true_phc_capture_x_m,true_phc_capture_y_m,"
+      "true_phc_capture_theta_rad\n",
       log_);
   std::fputs(
       "t_s,camera,tag_id,leg,used,p_body_tag_x_m,p_body_tag_y_m,p_body_tag_z_m,q_body_tag_w,"
@@ -92,7 +93,10 @@ void TrialWriter::write_log(const LogRow& r) {
   put(log_, r.person_world);
   put(log_, r.person_vel_est);
   put(log_, r.odom);
-  std::fprintf(log_, ",%s,%d,%d\n", r.segment, r.detections_total, r.scored ? 1 : 0);
+  std::fprintf(log_, ",%s,%d,%d", r.segment, r.detections_total, r.scored ? 1 : 0);
+  put(log_, r.t_capture_s);
+  put(log_, r.true_phc_capture);
+  std::fputc('\n', log_);
 }
 
 void TrialWriter::write_detection(const DetectionRow& r) {

@@ -29,6 +29,10 @@ struct LogRow {
   std::array<double, 3> person_vel_est{};    // estimated person velocity in the body frame
   std::array<double, 3> odom{};              // wheel odometry X_odom_body
   const char* segment = "";
+  // The fusion's time (the capture time of the newest frames) and the true point-foot pose at
+  // that time, in the body frame of that time: what the raw estimate is scored against.
+  double t_capture_s = 0.0;
+  std::array<double, 3> true_phc_capture{};
   int detections_total = 0;
   bool scored = false;  // counted in summary.json's statistics
 };

@@ -50,13 +50,15 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   }
   double t_estimate_s = newest_capture_s >= 0.0 ? newest_capture_s : t_s - latency_estimate_s_;
   t_estimate_s = std::max(t_estimate_s, last_capture_s_);
-  const FusionOutput& fused = fusion_.update(t_estimate_s, poses_);
-
-  // Wheel odometry from the measured wheel speeds (eq. 12's least-squares inverse).
+  // Wheel odometry from the measured wheel speeds (eq. 12's least-squares inverse), first:
+  // the fusion and the tracker need the robot's pose at the capture time.
   WheelSpeeds w_meas{};
   for (std::size_t i = 0; i < 4; ++i) w_meas[i] = status.w_meas_radps[i];
   const BodyTwist twist_meas = status.valid ? kinematics_.forward(w_meas) : BodyTwist{};
   odometry_.integrate(t_s, twist_meas);
+
+  const Pose2 X_odom_body_capture = odometry_.pose_at(t_estimate_s);
+  const FusionOutput& fused = fusion_.update(t_estimate_s, poses_, &X_odom_body_capture);
 
   // The estimate the controller acts on: the low-passed P_hc in the body frame (paper), or the
   // person tracker in the odom frame, fed at the frames' capture time and predicted to now.
@@ -65,8 +67,7 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   if (use_tracker_) {
     if (newest_capture_s >= 0.0 && is_finite(fused.P_ankles_raw) &&
         (fused.leg(Leg::kLeft).n_used > 0 || fused.leg(Leg::kRight).n_used > 0)) {
-      tracker_.update(t_estimate_s,
-                      compose(odometry_.pose_at(t_estimate_s), fused.P_ankles_raw));
+      tracker_.update(t_estimate_s, compose(X_odom_body_capture, fused.P_ankles_raw));
     }
     const double nan = std::nan("");
     est = {nan, nan, nan};

@@ -768,6 +768,10 @@ Table<Config> make_root_table() {
                "the person tracker follows the midpoint of the ankles (each calf axis followed "
                "down by person.ankle_below_tag_m) instead of the calves at tag height, which "
                "lead the body by the knee's flexion (auto: improved)"),
+      CF_PARAM(fusion.legs_in_odom, any_value(),
+               "run the per-leg Kalman filters in the odom frame (wheel odometry), where a "
+               "planted foot stands still, instead of the body frame; only with "
+               "fusion.kalman and fusion.odom_tracker (auto: improved)"),
       CF_PARAM(fusion.single_leg, any_value(),
                "bench Test 2 only: P_hc is the left leg's state (a single tag on a fixture) "
                "instead of the midpoint of the legs (eq. 11)"),
@@ -811,6 +815,10 @@ Table<Config> make_root_table() {
                "chi-square innovation gate (3 dof; 16.27 is p = 0.001)"),
       CF_PARAM(fusion.kf.max_predict_s, positive(),
                "beyond this without a fix a leg is held, not extrapolated, s"),
+      CF_PARAM(fusion.kf.coast_tau_s, non_negative(),
+               "without fixes the predicted velocity decays with this time constant (0: "
+               "constant velocity); in the odom frame an unseen swinging foot is about to land "
+               "and a planted one stays put, s"),
       CF_PARAM(fusion.kf.reinit_after_gated, at_least(1),
                "this many gated (rejected) fixes in a row restart the leg's track"),
       CF_PARAM(filter.order, in_range(1, 8), "order of the Butterworth low-pass on P_hc"),

@@ -446,7 +446,7 @@ TEST(ConfigErrors, UnknownKeyAtAnyLevelNamesTheKnownOnes) {
   EXPECT_EQ(error_of("fusion: {kf: {gate: 3}}"),
             "config: unknown key 'fusion.kf.gate' (known: accel_noise_mps2, "
             "yaw_accel_noise_radps2, meas_noise_m, meas_noise_deg, gate_chi2, max_predict_s, "
-            "reinit_after_gated)");
+            "coast_tau_s, reinit_after_gated)");
   EXPECT_EQ(error_of("base: {serial: {bauds: 9600}}"),
             "config: unknown key 'base.serial.bauds' (known: port, baud)");
   EXPECT_EQ(error_of(one_camera({{"fov_deg", "90"}})),

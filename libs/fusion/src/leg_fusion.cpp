@@ -38,6 +38,8 @@ FusionSwitches FusionSwitches::from(const Config& cfg) {
   s.reject_flip = resolve(cfg.fusion.reject_flip, cfg.method);
   s.kalman = resolve(cfg.fusion.kalman, cfg.method);
   s.track_ankles = resolve(cfg.fusion.track_ankles, cfg.method);
+  s.legs_in_odom = s.kalman && resolve(cfg.fusion.legs_in_odom, cfg.method) &&
+                   resolve(cfg.fusion.odom_tracker, cfg.method);
   return s;
 }
 
@@ -203,8 +205,20 @@ bool LegFusion::fuse_leg_measurement(Leg leg, const LegTick& tick, std::span<con
   return true;
 }
 
-const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses) {
+const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses,
+                                      const Pose2* X_odom_body) {
   out_.t_s = t_s;
+  // legs_in_odom: the leg filters run in the odom frame; fixes go in, states come out through
+  // the robot's pose at this time.
+  const bool odom = sw_.legs_in_odom && X_odom_body != nullptr && is_finite(*X_odom_body);
+  const Pose2 X_ob = odom ? *X_odom_body : Pose2{0.0, 0.0, 0.0};
+  const Pose2 X_bo = inverse(X_ob);
+  auto to_body = [&](const Pose2& z) { return odom ? compose(X_bo, z) : z; };
+  auto vel_to_body = [&](const Vec3& v) {
+    if (!odom) return v;
+    const double c = std::cos(X_bo.theta), s = std::sin(X_bo.theta);
+    return Vec3(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z());
+  };
   out_.detections.clear();
   std::array<LegTick, 2> ticks{};
 
@@ -215,7 +229,7 @@ const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses
     if (sw_.kalman) {
       kalman_[l].predict(t_s);
       if (kalman_[l].initialised() && !kalman_[l].beyond_horizon(t_s)) {
-        reference[l] = kalman_[l].state();
+        reference[l] = to_body(kalman_[l].state());
         have_reference[l] = true;
       }
     } else if (windows_[l].size() > 0 && t_s - windows_[l].t(0) < occlusion_.delta1_s) {
@@ -293,7 +307,8 @@ const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses
       e.n_used = ticks[l].n;
       e.source = LegSource::kLost;
       if (have_fix[l]) {
-        const LegKalman::UpdateResult r = kalman_[l].update(t_s, fix[l]);
+        const LegKalman::UpdateResult r =
+            kalman_[l].update(t_s, odom ? compose(X_ob, fix[l]) : fix[l]);
         if (r == LegKalman::UpdateResult::kGated) {
           // A gated fix counts as rejected.
           for (int k = 0; k < ticks[l].n; ++k) {
@@ -312,23 +327,25 @@ const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses
     for (std::size_t l = 0; l < 2; ++l) {
       LegEstimate& e = legs[l];
       const std::size_t o = 1 - l;
+      // With legs_in_odom the velocity is the leg's ground velocity in body axes.
       if (e.source == LegSource::kDetected) {
-        e.z = kalman_[l].state();
-        e.velocity = kalman_[l].velocity();
+        e.z = to_body(kalman_[l].state());
+        e.velocity = vel_to_body(kalman_[l].velocity());
       } else if (!kalman_[l].initialised()) {
         e = LegEstimate{kNaNPose, LegSource::kLost, 0, kNaNVec3};
       } else if (!kalman_[l].beyond_horizon(t_s)) {
-        e.z = kalman_[l].state();
-        e.velocity = kalman_[l].velocity();
+        e.z = to_body(kalman_[l].state());
+        e.velocity = vel_to_body(kalman_[l].velocity());
         e.source = LegSource::kPredicted;
       } else if (legs[o].source == LegSource::kDetected) {
         // Missing beyond the prediction horizon with the other leg seen: the user has
         // stopped (eq. 10's first rule).
-        e.z = standing_beside(static_cast<Leg>(l), kalman_[o].state(), occlusion_.standing_width_m);
+        e.z = standing_beside(static_cast<Leg>(l), to_body(kalman_[o].state()),
+                              occlusion_.standing_width_m);
         e.velocity = Vec3::Zero();
         e.source = LegSource::kStanding;
       } else {
-        e.z = kalman_[l].state();  // the prediction stopped at the horizon
+        e.z = to_body(kalman_[l].state());  // the prediction stopped at the horizon
         e.velocity = Vec3::Zero();
         e.source = LegSource::kHeld;
       }

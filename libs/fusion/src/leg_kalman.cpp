@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace canefollow {
@@ -27,8 +28,22 @@ void LegKalman::predict(double t_s) {
   const double t_to = std::min(t_s, t_update_s_ + cfg_.max_predict_s);
   const double dt = t_to - t_state_s_;
   if (!(dt > 0.0)) return;
-  Mat6 F = Mat6::Identity();
-  F.topRightCorner<3, 3>() = dt * Eigen::Matrix3d::Identity();
+  // Constant velocity while fixes arrive; coasting (no fix for more than two frames at
+  // 120 Hz) the velocity decays with coast_tau_s: v(t) = v0 e^(-t/tau),
+  // x(t) = x0 + v0 tau (1 - e^(-t/tau)).
+  constexpr double kCoastAfterS = 1.0 / 60.0;
+  const double dt_cv =
+      cfg_.coast_tau_s > 0.0 ? std::clamp(t_update_s_ + kCoastAfterS - t_state_s_, 0.0, dt) : dt;
+  const double dt_coast = dt - dt_cv;
+  Mat6 F_cv = Mat6::Identity();
+  F_cv.topRightCorner<3, 3>() = dt_cv * Eigen::Matrix3d::Identity();
+  Mat6 F_coast = Mat6::Identity();
+  if (dt_coast > 0.0) {
+    const double e = std::exp(-dt_coast / cfg_.coast_tau_s);
+    F_coast.topRightCorner<3, 3>() = cfg_.coast_tau_s * (1.0 - e) * Eigen::Matrix3d::Identity();
+    F_coast.bottomRightCorner<3, 3>() = e * Eigen::Matrix3d::Identity();
+  }
+  const Mat6 F = F_coast * F_cv;
   // White-acceleration (continuous) noise: q [dt^3/3, dt^2/2; dt^2/2, dt] per axis.
   const double qa = cfg_.accel_noise_mps2 * cfg_.accel_noise_mps2;
   const double qw = cfg_.yaw_accel_noise_radps2 * cfg_.yaw_accel_noise_radps2;

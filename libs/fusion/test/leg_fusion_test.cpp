@@ -344,8 +344,9 @@ TEST(LegFusionAngles, NearPiTheCircularMeanIsRightAndTheArithmeticWrong) {
 
 // Mid-swing: the left leg swings forward at 1 m/s past the standing right leg (the stance
 // leg) and is occluded for 200 ms.
-double occlusion_error_m(Method m) {
-  const Config cfg = config_for(m);
+double occlusion_error_m(Method m, double coast_tau_s = 0.0) {
+  Config cfg = config_for(m);
+  cfg.fusion.kf.coast_tau_s = coast_tau_s;
   LegFusion fusion(cfg);
   const double dt = 1.0 / 120.0;
   const LegPose right{Vec3(0.45, 0.35, 0.30), 0.0, 0.0};
@@ -378,6 +379,50 @@ TEST(LegFusionOcclusion, KalmanBridgesA200MsOcclusionAtOneMetrePerSecondBetterTh
   // 0.25 + i / 120 m: errors 0.092-0.192 m, a mean over the 24 frames of 0.073-0.077 m.
   EXPECT_NEAR(paper_m, 0.075, 0.004);
   EXPECT_LT(improved_m, 0.2 * paper_m);
+  // The default coasting (fusion.kf.coast_tau_s 0.06 s) assumes an unseen foot is about to
+  // land, so it is worse on this constant-velocity leg (measured 48.8 mm) but still better
+  // than the rule table; a walking trial shows what it buys (docs/improved-method.md).
+  const double coasting_m = occlusion_error_m(Method::kImproved, 0.06);
+  EXPECT_GT(coasting_m, improved_m);
+  EXPECT_LT(coasting_m, paper_m);
+}
+
+// A planted foot seen from a robot driving forward at 1 m/s: in the body frame the foot moves
+// back at 1 m/s, in the odom frame it stands still. The left foot is occluded for 200 ms.
+double planted_foot_error_m(Switch legs_in_odom) {
+  Config cfg = config_for(Method::kImproved);
+  cfg.fusion.legs_in_odom = legs_in_odom;
+  LegFusion fusion(cfg);
+  const double dt = 1.0 / 120.0;
+  double sum = 0.0;
+  int n = 0;
+  for (int i = 0; i < 54; ++i) {
+    const double t = i * dt;
+    const Pose2 X_odom_body{1.0 * t, 0.0, 0.0};
+    const LegPose left{Vec3(0.70 - 1.0 * t, 0.55, 0.30), 0.0, 0.0};   // odom x = 0.70
+    const LegPose right{Vec3(0.50 - 1.0 * t, 0.35, 0.30), 0.0, 0.0};  // odom x = 0.50
+    const bool occluded = i >= 24 && i < 48;
+    const FusionOutput& out =
+        fusion.update(t, render(cfg, left, right, 0.0, nullptr, !occluded), &X_odom_body);
+    if (occluded) {
+      sum += position_error_m(out.leg(Leg::kLeft).z, left);
+      ++n;
+    }
+  }
+  return sum / n;
+}
+
+TEST(LegFusionOcclusion, InTheOdomFrameAPlantedFootIsBridgedExactly) {
+  const double odom_m = planted_foot_error_m(Switch::kAuto);  // improved: on
+  const double body_m = planted_foot_error_m(Switch::kOff);
+  std::printf("planted foot, 200 ms occlusion, robot at 1 m/s: odom frame %.1f mm, body %.1f mm\n",
+              1e3 * odom_m, 1e3 * body_m);
+  // Odom frame: the foot's velocity is zero, the prediction stays put (noise-free scene).
+  EXPECT_LT(odom_m, 0.001);
+  // Body frame: the coasting velocity decays while the foot keeps moving back at 1 m/s: after
+  // 1/60 s of constant velocity the prediction lags by t - 1/60 - 0.06 (1 - e^-(t - 1/60)/0.06),
+  // 0 to 0.126 m over the 200 ms, several centimetres on average.
+  EXPECT_GT(body_m, 0.03);
 }
 
 TEST(LegFusionOcclusion, BothLegsMissingEachHoldsItsOwnStateAndNothingIsLost) {

@@ -120,6 +120,7 @@ TEST(LegKalman, GatesAJumpAndRestartsAfterTooManyGatedFixes) {
 TEST(LegKalman, PredictionStopsAtTheHorizon) {
   KalmanConfig cfg;
   cfg.max_predict_s = 0.2;
+  cfg.coast_tau_s = 0.0;  // constant velocity
   LegKalman kf(cfg);
   const double dt = 1.0 / 120.0;
   double t = 0.0;
@@ -132,6 +133,27 @@ TEST(LegKalman, PredictionStopsAtTheHorizon) {
   // Extrapolated at 1 m/s for 0.2 s only, not 1 s.
   EXPECT_NEAR(kf.state().x, t_last + 0.2, 0.01);
   EXPECT_TRUE(kf.beyond_horizon(t_last + 1.0));
+}
+
+TEST(LegKalman, CoastingVelocityDecaysAfterTwoMissedFrames) {
+  KalmanConfig cfg;  // coast_tau_s 0.06 by default
+  ASSERT_NEAR(cfg.coast_tau_s, 0.06, 1e-12);
+  cfg.max_predict_s = 0.4;
+  LegKalman kf(cfg);
+  const double dt = 1.0 / 120.0;
+  double t = 0.0;
+  for (int i = 0; i < 120; ++i, t += dt) {
+    kf.predict(t);
+    kf.update(t, {1.0 * t, 0.5, 0.0});
+  }
+  const double t_last = t - dt;
+  ASSERT_NEAR(kf.velocity().x(), 1.0, 1e-3);
+  // 0.2 s without a fix: constant velocity for the first 1/60 s, then v decays with
+  // tau = 0.06 s over the remaining 0.18333 s: x = x_last + 1/60 + 0.06 (1 - e^(-0.18333/0.06))
+  // = x_last + 0.016667 + 0.057175 = x_last + 0.07384 (constant velocity: + 0.2).
+  kf.predict(t_last + 0.2);
+  EXPECT_NEAR(kf.state().x, t_last + 0.07384, 0.001);
+  EXPECT_NEAR(kf.velocity().x(), std::exp(-0.18333 / 0.06), 0.002);  // 0.047 m/s
 }
 
 }  // namespace

@@ -93,6 +93,9 @@ struct KalmanConfig {
   double meas_noise_deg = 3.0;            // heading noise of one leg fix
   double gate_chi2 = 16.27;               // chi-square (3 dof, p = 0.001) innovation gate
   double max_predict_s = 0.4;             // beyond this a leg is held, not extrapolated
+  // Without fixes the predicted velocity decays with this time constant (0: constant
+  // velocity): an unseen swinging foot is about to land, a planted one stays.
+  double coast_tau_s = 0.06;
   int reinit_after_gated = 6;             // this many gated fixes in a row restart the track
 };
 
@@ -137,7 +140,8 @@ struct FusionConfig {
   Switch kalman = Switch::kAuto;          // per-leg constant-velocity Kalman filter
   Switch odom_tracker = Switch::kAuto;    // person tracker in the odom frame (wheel odometry)
   Switch heading_from_walking = Switch::kAuto;  // heading from the walking direction
-  Switch track_ankles = Switch::kAuto;  // the tracker follows the ankles' midpoint, not the calves'
+  Switch track_ankles = Switch::kAuto;
+  Switch legs_in_odom = Switch::kAuto;  // leg Kalman filters in the odom frame (needs odom_tracker)  // the tracker follows the ankles' midpoint, not the calves'
   TrackerConfig tracker;
   bool single_leg = false;  // bench Test 2: P_hc is the left leg's state alone (one tag on a
                             // fixture, no second leg), instead of eq. 11's midpoint

@@ -58,6 +58,7 @@ struct FusionSwitches {
   bool reject_flip = false;
   bool kalman = false;
   bool track_ankles = false;
+  bool legs_in_odom = false;
   static FusionSwitches from(const Config& cfg);
 };
 
@@ -70,7 +71,10 @@ class LegFusion {
   /// One tick at time t_s with every camera's tag poses (from solve_tag_pose; a missed
   /// (camera, tag) pair is simply absent). Returns a reference to internal storage, valid
   /// until the next call. Does not throw.
-  const FusionOutput& update(double t_s, std::span<const TagPose> poses);
+  /// `X_odom_body`: the robot's odometry pose at t_s, used by legs_in_odom (else ignored; the
+  /// leg filters then run in the body frame).
+  const FusionOutput& update(double t_s, std::span<const TagPose> poses,
+                             const Pose2* X_odom_body = nullptr);
 
   void reset();
   const FusionSwitches& switches() const { return sw_; }
