@@ -2,7 +2,7 @@
 # (spec/simulation.md). render/ (image mode) is added by its own engineer.
 cf_library(sim
   SOURCES src/subject.cpp src/gait.cpp src/path.cpp src/scenario.cpp src/person.cpp
-          src/ground.cpp src/geometric_cameras.cpp src/world.cpp
+          src/ground.cpp src/geometric_cameras.cpp src/frame_schedule.cpp src/world.cpp
   DEPS canefollow::geometry canefollow::config canefollow::seam canefollow::kinematics
        canefollow::perception canefollow::fusion
   PRIVATE_DEPS yaml-cpp)

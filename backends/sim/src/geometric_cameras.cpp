@@ -91,16 +91,10 @@ GeometricCameras::GeometricCameras(const Config& config, const CameraSensingPara
           " (the config has cameras 0 .. " + std::to_string(n - 1) + ")");
     }
   }
-  const double period = 1.0 / config_.rate_hz;
-  std::uniform_real_distribution<double> phase(0.0, period);
-  std::uniform_real_distribution<double> jitter(-params_.latency_jitter_s,
-                                                params_.latency_jitter_s);
-  for (const CameraConfig& c : config_.cameras) {
-    X_body_cam_.push_back(c.X_body_cam());
-    // Free-running cameras: each starts at its own phase of the frame period.
-    next_capture_s_.push_back(phase(rng_));
-    next_latency_s_.push_back(params_.latency_s + jitter(rng_));
-  }
+  for (const CameraConfig& c : config_.cameras) X_body_cam_.push_back(c.X_body_cam());
+  // Free-running cameras: each starts at its own phase of the frame period.
+  schedule_.emplace(config_.cameras.size(), config_.rate_hz, params_.latency_s,
+                    params_.latency_jitter_s, rng_);
 }
 
 bool GeometricCameras::camera_failed(int camera, double t) const {
@@ -302,25 +296,11 @@ void GeometricCameras::read(double t_s, const SceneHistory& history,
                             std::vector<CameraFrame>& frames) {
   frames.clear();
   if (history.empty()) return;
-  const double period = 1.0 / config_.rate_hz;
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  std::uniform_real_distribution<double> jitter(-params_.latency_jitter_s,
-                                                params_.latency_jitter_s);
-  const std::size_t n = X_body_cam_.size();
   // Deliver in capture order across cameras.
-  while (true) {
-    std::size_t best = n;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (next_capture_s_[i] + next_latency_s_[i] <= t_s &&
-          (best == n || next_capture_s_[i] < next_capture_s_[best])) {
-        best = i;
-      }
-    }
-    if (best == n) break;
-    const int cam = static_cast<int>(best);
-    const double t_capture = next_capture_s_[best];
-    next_capture_s_[best] += period;
-    next_latency_s_[best] = params_.latency_s + jitter(rng_);
+  int cam = 0;
+  double t_capture = 0.0;
+  while (schedule_->next_due(t_s, rng_, cam, t_capture)) {
     const bool dropped = u01(rng_) < params_.drop_rate;
     const bool fake = u01(rng_) < params_.false_rate;
     if (dropped || camera_failed(cam, t_capture)) continue;

@@ -23,6 +23,8 @@ ImageCameras::ImageCameras(const Config& cfg, const SimWorld& world, std::uint64
     X_body_cam_.push_back(c.X_body_cam());
     lighting_.push_back(1.0);
   }
+  schedule_.emplace(cfg.cameras.size(), cfg.rate_hz, params_.latency_s, params_.latency_jitter_s,
+                    rng_);
 }
 
 bool ImageCameras::camera_failed(int camera, double t_s) const {
@@ -45,27 +47,29 @@ bool ImageCameras::tag_hidden(int tag_id, int leg, double t_s) const {
 void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<CameraFrame>& frames) {
   frames.clear();
   if (history.empty()) return;
-  std::uniform_real_distribution<double> jitter(-params_.latency_jitter_s, params_.latency_jitter_s);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   std::normal_distribution<double> drift(0.0, 0.004);
-  const double t_capture_s = t_s - params_.latency_s + jitter(rng_);
-  const SceneSnapshot& scene = history.at_or_before(t_capture_s);
-  const SceneSnapshot& earlier = history.before(scene);
-  tags_.clear();
-  for (int k = 0; k < scene.n_tags; ++k) {
-    const SceneTag& st = scene.tags[static_cast<std::size_t>(k)];
-    if (tag_hidden(st.id, st.leg, scene.t_s)) continue;
-    tags_.push_back({st.X_world_tag, st.id, cfg_.tags.size_m});
-  }
-  cylinders_.clear();
-  for (int k = 0; k < scene.n_calves; ++k) {
-    const SceneCalf& c = scene.calves[static_cast<std::size_t>(k)];
-    cylinders_.push_back({c.p_world_a, c.p_world_b, c.radius_m + kTrouserExtraRadiusM, kTrouserGray});
-  }
-  for (std::size_t i = 0; i < renderers_.size(); ++i) {
+  int cam = 0;
+  double t_capture_s = 0.0;
+  while (schedule_->next_due(t_s, rng_, cam, t_capture_s)) {
+    const auto i = static_cast<std::size_t>(cam);
+    const SceneSnapshot& scene = history.at_or_before(t_capture_s);
+    const SceneSnapshot& earlier = history.before(scene);
     lighting_[i] = std::clamp(lighting_[i] + drift(rng_), 0.7, 1.2);
-    if (camera_failed(static_cast<int>(i), scene.t_s)) continue;
+    if (camera_failed(cam, scene.t_s)) continue;
     if (u01(rng_) < params_.drop_rate) continue;
+    tags_.clear();
+    for (int k = 0; k < scene.n_tags; ++k) {
+      const SceneTag& st = scene.tags[static_cast<std::size_t>(k)];
+      if (tag_hidden(st.id, st.leg, scene.t_s)) continue;
+      tags_.push_back({st.X_world_tag, st.id, cfg_.tags.size_m});
+    }
+    cylinders_.clear();
+    for (int k = 0; k < scene.n_calves; ++k) {
+      const SceneCalf& c = scene.calves[static_cast<std::size_t>(k)];
+      cylinders_.push_back(
+          {c.p_world_a, c.p_world_b, c.radius_m + kTrouserExtraRadiusM, kTrouserGray});
+    }
     const Pose3 X_world_cam = scene.X_world_body * X_body_cam_[i];
     const Pose3 X_cam_world = X_world_cam.inverse();
     // Motion blur: how far the image of the scene centre (the person) moves during the
@@ -79,9 +83,9 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
       const Vec3 p_world = tags_.front().X_world_tag.translation();
       const Vec3 a = X_cam_world * p_world;
       const Vec3 b = X_cam_world_prev * p_world;
-      const CameraConfig& cam = cfg_.cameras[i];
+      const CameraConfig& c = cfg_.cameras[i];
       if (a.z() > 0.05 && b.z() > 0.05) {
-        const Vec2 du(cam.fx * (a.x() / a.z() - b.x() / b.z()), cam.fy * (a.y() / a.z() - b.y() / b.z()));
+        const Vec2 du(c.fx * (a.x() / a.z() - b.x() / b.z()), c.fy * (a.y() / a.z() - b.y() / b.z()));
         const double px_per_s = du.norm() / (scene.t_s - earlier.t_s);
         blur_px = px_per_s * params_.exposure_s;
         blur_angle = std::atan2(du.y(), du.x());
@@ -90,7 +94,7 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
     settings.motion_blur_px = blur_px;
     settings.motion_blur_angle_rad = blur_angle;
     CameraFrame frame;
-    frame.camera = static_cast<int>(i);
+    frame.camera = cam;
     frame.t_capture_s = scene.t_s;
     frame.has_image = true;
     frame.image = renderers_[i].render(X_cam_world, tags_, cylinders_, settings, rng_);

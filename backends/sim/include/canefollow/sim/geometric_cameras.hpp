@@ -7,21 +7,24 @@
 // tags. Sources of every number: docs/simulation-parameters.md.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <vector>
 
 #include "canefollow/backends/seam.hpp"
 #include "canefollow/config/config.hpp"
 #include "canefollow/geometry/geometry.hpp"
+#include "canefollow/sim/frame_schedule.hpp"
 #include "canefollow/sim/scenario.hpp"
 
 namespace canefollow::sim {
 
 struct CameraSensingParameters {
-  // Corner noise of a sharp, well-lit tag. Placeholder until the image mode measures it
-  // (the renderer's engineer will give the value): sub-pixel corner refinement of AprilTag 3
-  // reaches about 0.1-0.5 px on real images.
-  double pixel_noise_px = 0.3;
+  // Corner noise of a sharp, well-lit tag, fitted to the image mode: the real detector
+  // (decimate 2, edge refinement) on rendered Test 3 frames finds the corners with 0.109 px
+  // rms per axis (backends/sim_base/test/sensing_fit_test.cpp). Sub-pixel corner refinement
+  // of AprilTag 3 reaches about 0.1-0.5 px on real images.
+  double pixel_noise_px = 0.11;
   // Extra corner noise per pixel of motion blur (the edge is located somewhere inside the
   // smear): an estimate, 0.15 px per px of blur.
   double blur_noise_per_px = 0.15;
@@ -33,9 +36,11 @@ struct CameraSensingParameters {
   // UVC latency measurements of webcams at high frame rates).
   double latency_s = 0.020;
   double latency_jitter_s = 0.004;  // uniform +- this
-  // AprilTag detection fails beyond 65-75 deg between the view ray and the tag normal
-  // (Olson 2011, Wang & Olson 2016: detection rate vs off-axis angle).
-  double max_view_angle_deg = 70.0;
+  // Detection fails beyond this angle between the view ray and the tag normal, fitted to the
+  // image mode: its detection rate falls through 50 % at 63.5 deg (57 % at 60-65 deg, 24 % at
+  // 65-70 deg; sensing_fit_test.cpp). The literature gives 65-75 deg (Olson 2011, Wang &
+  // Olson 2016: detection rate vs off-axis angle).
+  double max_view_angle_deg = 63.5;
   double image_margin_px = 2.0;  // a corner this close to the border fails the quad fit
   double min_edge_px = 8.0;      // tag36h11 needs about 1 px per bit cell (8 cells)
   // Motion blur: decoding fails progressively when the blur spans 0.7 to 1.5 bit cells.
@@ -128,9 +133,8 @@ class GeometricCameras {
   CameraSensingParameters params_;
   std::vector<Event> events_;
   std::vector<Pose3> X_body_cam_;
-  std::vector<double> next_capture_s_;
-  std::vector<double> next_latency_s_;
   std::mt19937 rng_;
+  std::optional<FrameSchedule> schedule_;
 };
 
 }  // namespace canefollow::sim

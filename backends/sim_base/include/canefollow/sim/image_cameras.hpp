@@ -5,11 +5,13 @@
 // loop runs the real detector on it. Same latency, shake, dropped frames and scenario events
 // as the geometric mode.
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <vector>
 
 #include "canefollow/backends/seam.hpp"
 #include "canefollow/config/config.hpp"
+#include "canefollow/sim/frame_schedule.hpp"
 #include "canefollow/sim/render.hpp"
 #include "canefollow/sim/world.hpp"
 
@@ -18,7 +20,9 @@ namespace canefollow::sim {
 class ImageCameras {
  public:
   ImageCameras(const Config& cfg, const SimWorld& world, std::uint64_t seed);
-  /// Renders the frames captured for tick `t_s` (the scene at t_s minus the capture latency).
+  /// Renders the frames whose delivery time (capture + latency) has come by `t_s`, each of the
+  /// scene at its capture time, in capture order: the same free-running schedule as the
+  /// geometric mode (FrameSchedule).
   void read(double t_s, const SceneHistory& history, std::vector<CameraFrame>& frames);
 
  private:
@@ -34,6 +38,7 @@ class ImageCameras {
   std::mt19937 rng_;
   std::vector<RenderTag> tags_;
   std::vector<RenderCylinder> cylinders_;
+  std::optional<FrameSchedule> schedule_;
 };
 
 }  // namespace canefollow::sim

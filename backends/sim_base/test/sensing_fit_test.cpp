@@ -1,0 +1,145 @@
+// The geometric mode's corner noise and view-angle limit, fitted to what the image mode
+// measures (spec/simulation.md: "add pixel noise fitted to what the image mode measures").
+// The image mode renders the paper's Test 3 (bench-detect: the robot standing by a treadmill,
+// P1 walking at 1 m/s) and runs the real detector; its corners are compared with the
+// renderer's true corners, and its detections with the geometric mode's visibility of the
+// same snapshots. Prints the fit; asserts that the geometric parameters match it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "canefollow/config/config.hpp"
+#include "canefollow/perception/detector.hpp"
+#include "canefollow/sim/image_cameras.hpp"
+#include "canefollow/sim/render.hpp"
+#include "canefollow/sim/world.hpp"
+
+namespace canefollow::sim {
+namespace {
+
+struct Fit {
+  double corner_sd_px = 0.0;   // per axis, over matched corners
+  int corners = 0;
+  int geometric_visible = 0;   // (frame, tag) pairs the geometric mode calls visible
+  int image_detected = 0;      // ... of which the image mode detected
+  int image_only = 0;          // detected in the image, not visible geometrically
+  // Detection rate of all in-view, unoccluded pairs by view angle (5 deg bins, 0-90), the
+  // geometric view limit switched off for it.
+  std::array<int, 18> by_angle_visible{};
+  std::array<int, 18> by_angle_detected{};
+};
+
+Fit measure(double duration_s) {
+  const Config cfg = default_config();
+  const Scenario scenario =
+      load_scenario("bench-detect", std::string(CANEFOLLOW_SOURCE_DIR) + "/scenarios");
+  const Subject subject = subject_by_name("P1");
+  SimWorld world(cfg, scenario, subject, Ground::kAsphalt, 7);
+  ImageCameras cameras(cfg, world, 7);
+  Detector detector(cfg.tags.family, cfg.detector);
+  // The geometric visibility test without its view-angle limit, to fit that limit.
+  CameraSensingParameters wide_params = SimParameters{}.cameras;
+  wide_params.max_view_angle_deg = 89.0;
+  const GeometricCameras wide(cfg, wide_params, {}, 1);
+  std::vector<Renderer> truth;
+  for (const CameraConfig& c : cfg.cameras) truth.emplace_back(c, cfg.tags.family);
+  Fit fit;
+  double sum2 = 0.0;
+  std::vector<CameraFrame> frames;
+  const double dt = 0.002;
+  const double t_start = scenario.start_delay_s + 1.0;  // walking steadily
+  int step = 0;
+  for (double t = 0.0; t < t_start + duration_s; t += dt, ++step) {
+    world.step(dt, WheelSpeeds{});
+    if (t < t_start || step % 4 != 0) continue;  // frames read every 8 ms
+    cameras.read(world.time_s(), world.scene_history(), frames);
+    for (const CameraFrame& f : frames) {
+      const SceneSnapshot& scene = world.scene_history().at_or_before(f.t_capture_s);
+      const auto cam = static_cast<std::size_t>(f.camera);
+      const Pose3 X_cam_world = (scene.X_world_body * cfg.cameras[cam].X_body_cam()).inverse();
+      const std::vector<TagDetection> dets = detector.detect(f.image, f.camera);
+      for (int k = 0; k < scene.n_tags; ++k) {
+        const SceneTag& st = scene.tags[static_cast<std::size_t>(k)];
+        const bool visible =
+            world.cameras().visibility(f.camera, scene, k) == GeometricCameras::Visibility::kVisible;
+        const TagDetection* d = nullptr;
+        for (const TagDetection& x : dets) {
+          if (x.tag_id == st.id) d = &x;
+        }
+        const Pose3 X_cam_tag = X_cam_world * st.X_world_tag;
+        const Vec3 normal_out = -X_cam_tag.linear().col(2);
+        const Vec3 to_cam = -X_cam_tag.translation().normalized();
+        const double angle_deg = rad_to_deg(std::acos(std::clamp(normal_out.dot(to_cam), -1.0, 1.0)));
+        const auto bin = static_cast<std::size_t>(std::clamp(angle_deg / 5.0, 0.0, 17.0));
+        const bool in_view = wide.visibility(f.camera, scene, k) ==
+                             GeometricCameras::Visibility::kVisible;
+        if (in_view) {
+          ++fit.by_angle_visible[bin];
+          if (d != nullptr) ++fit.by_angle_detected[bin];
+        }
+        if (visible) {
+          ++fit.geometric_visible;
+          if (d != nullptr) ++fit.image_detected;
+        } else if (d != nullptr) {
+          ++fit.image_only;
+        }
+        if (d == nullptr) continue;
+        const std::array<Vec2, 4> c =
+            truth[cam].true_corners_px(X_cam_world, {st.X_world_tag, st.id, cfg.tags.size_m});
+        for (std::size_t j = 0; j < 4; ++j) {
+          const Vec2 e = d->corners_px[j] - c[j];
+          if (e.norm() > 3.0) continue;  // a corner swapped or misplaced: not noise
+          sum2 += e.squaredNorm();
+          ++fit.corners;
+        }
+      }
+    }
+  }
+  fit.corner_sd_px = fit.corners > 0 ? std::sqrt(sum2 / (2.0 * fit.corners)) : 0.0;
+  return fit;
+}
+
+TEST(SensingFit, GeometricNoiseAndViewLimitMatchTheImageMode) {
+  const Fit fit = measure(3.0);
+  const CameraSensingParameters p = SimParameters{}.cameras;
+  std::printf("image mode: %d matched corners, sd %.3f px per axis (geometric pixel_noise_px %.3f)\n",
+              fit.corners, fit.corner_sd_px, p.pixel_noise_px);
+  std::printf("geometric-visible (frame, tag) pairs %d, detected in the image %d (%.1f %%); "
+              "detected but not geometric-visible %d\n",
+              fit.geometric_visible, fit.image_detected,
+              100.0 * fit.image_detected / std::max(1, fit.geometric_visible), fit.image_only);
+  // The view limit: where the detection rate falls through 50 %, interpolated linearly
+  // between the centres of the 5 deg bins (with at least 20 samples) around the crossing.
+  double limit_deg = 90.0;
+  double prev_rate = -1.0, prev_centre = 0.0;
+  for (std::size_t b = 0; b < fit.by_angle_visible.size(); ++b) {
+    if (fit.by_angle_visible[b] == 0) continue;
+    const double rate = static_cast<double>(fit.by_angle_detected[b]) / fit.by_angle_visible[b];
+    const double centre = 5.0 * static_cast<double>(b) + 2.5;
+    std::printf("  view angle %2zu-%2zu deg: %4d in view, %5.1f %% detected\n", 5 * b, 5 * b + 5,
+                fit.by_angle_visible[b], 100.0 * rate);
+    if (fit.by_angle_visible[b] < 20) continue;
+    if (rate < 0.5 && prev_rate >= 0.5 && limit_deg == 90.0) {
+      limit_deg = prev_centre + (centre - prev_centre) * (prev_rate - 0.5) / (prev_rate - rate);
+    }
+    prev_rate = rate;
+    prev_centre = centre;
+  }
+  std::printf("view limit (detection falls under 50 %%): about %.0f deg (geometric %.0f deg)\n",
+              limit_deg, p.max_view_angle_deg);
+  ASSERT_GT(fit.corners, 200);
+  // The geometric view limit is where the image mode stops detecting, within 2 deg.
+  EXPECT_NEAR(p.max_view_angle_deg, limit_deg, 2.0);
+  ASSERT_GT(fit.geometric_visible, 100);
+  // The geometric corner noise is the image mode's, within 30 %.
+  EXPECT_NEAR(p.pixel_noise_px, fit.corner_sd_px, 0.3 * fit.corner_sd_px);
+  // What the geometric mode calls visible the image mode detects (most of the time), and it
+  // detects little the geometric mode calls hidden.
+  EXPECT_GT(fit.image_detected, 0.85 * fit.geometric_visible);
+  EXPECT_LT(fit.image_only, 0.1 * fit.geometric_visible);
+}
+
+}  // namespace
+}  // namespace canefollow::sim
