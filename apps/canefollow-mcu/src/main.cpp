@@ -310,11 +310,21 @@ int main(int argc, char** argv) {
     flush_tx();
   };
 
+  // Scheduling stalls of this process (a real board's timer interrupt has none): how late the
+  // loop woke for a due tick, worst case and how often by more than 10 ms. A stall longer
+  // than the host's link timeout (safety.link_timeout_s, 100 ms) silences STATUS that long.
+  std::uint64_t max_late_us = 0;
+  unsigned long late_10ms = 0;
   board.step(0);
   while (g_stop_signal == 0) {
     if (o.duration_s > 0.0 && static_cast<double>(sim_us) * 1e-6 >= o.duration_s) break;
     // Ticks that are due; after a long stall (> 50 ms) skip ahead rather than race.
     std::uint64_t now = wall_us();
+    if (now > sim_us + period_us) {
+      const std::uint64_t late_us = now - (sim_us + period_us);
+      max_late_us = std::max(max_late_us, late_us);
+      if (late_us > 10000u) ++late_10ms;
+    }
     if (now > sim_us + 25 * period_us) sim_us = now - period_us;
     while (sim_us + period_us <= now) tick();
     // Until the next tick: take bytes as they come (commands and PINGs act at once), stamped
@@ -348,11 +358,13 @@ int main(int argc, char** argv) {
     const auto& st = board.core().rx_stats();
     std::fprintf(stderr,
                  "canefollow-mcu: %.1f s, %u frames in, %u rx errors (crc %u, cobs %u, length "
-                 "%u, type %u, oversize %u, short %u), %u lost, %llu bytes corrupted out\n",
+                 "%u, type %u, oversize %u, short %u), %u lost, %llu bytes corrupted out; "
+                 "woke late by up to %.1f ms (%lu times by more than 10 ms)\n",
                  static_cast<double>(sim_us) * 1e-6, st.frames_ok, board.core().rx_errors(),
                  st.dropped_bad_crc, st.dropped_cobs, st.dropped_wrong_length,
                  st.dropped_unknown_type, st.dropped_oversize, st.dropped_too_short, st.lost_frames,
-                 static_cast<unsigned long long>(bytes_corrupted));
+                 static_cast<unsigned long long>(bytes_corrupted),
+                 static_cast<double>(max_late_us) * 1e-3, late_10ms);
   }
   return g_stop_signal == SIGINT ? 130 : 0;
 }
