@@ -8,7 +8,7 @@ cf_library(sim
   PRIVATE_DEPS yaml-cpp)
 cf_test(sim_test
   SOURCES test/gait_test.cpp test/path_scenario_test.cpp test/cameras_test.cpp
-          test/world_test.cpp
+          test/world_test.cpp test/frame_schedule_test.cpp
   DEPS canefollow::sim)
 # The world's own speed (a plain program: bench/world_bench.cpp prints CPU time).
 add_executable(sim_world_bench bench/world_bench.cpp)

@@ -245,6 +245,43 @@ TEST_F(TrialOutputs, SummaryTrackingIsTheMeanOfTheLoggedErrorsOverScoredTicks) {
   EXPECT_NEAR(tr["xy_mean_m"].number, xy, 5e-6 * xy);
 }
 
+TEST_F(TrialOutputs, SummaryEstimationIsTheRawEstimateAgainstTheTruthAtCaptureTime) {
+  // The raw estimate describes the frames' capture time (t_capture_s, 20-30 ms before the
+  // tick): summary.json's estimation is its mean error against the truth of that time, which
+  // log.csv carries as true_phc_capture_*.
+  const double x = scored_mean(log_, [&](std::size_t i) {
+    return std::abs(log_.num(i, "true_phc_capture_x_m") - log_.num(i, "raw_phc_x_m"));
+  });
+  const double y = scored_mean(log_, [&](std::size_t i) {
+    return std::abs(log_.num(i, "true_phc_capture_y_m") - log_.num(i, "raw_phc_y_m"));
+  });
+  ASSERT_TRUE(std::isfinite(x));
+  ASSERT_GT(x, 0.0);
+  EXPECT_NEAR(summary_["estimation"]["x_mean_abs_m"].number, x, 5e-6 * x);
+  EXPECT_NEAR(summary_["estimation"]["y_mean_abs_m"].number, y, 5e-6 * y);
+  // Capture times precede the tick by the camera latency (20 +- 4 ms, plus up to a frame
+  // period of free-running phase), never follow it.
+  double lag_sum = 0.0;
+  long n = 0;
+  for (std::size_t i = 0; i < log_.rows.size(); ++i) {
+    const double lag = log_.num(i, "t_s") - log_.num(i, "t_capture_s");
+    EXPECT_GE(lag, 0.0) << "row " << i;
+    if (log_.num(i, "t_s") > 1.0) {
+      lag_sum += lag;
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 0);
+  EXPECT_GT(lag_sum / static_cast<double>(n), 0.015);
+  EXPECT_LT(lag_sum / static_cast<double>(n), 0.035);
+  // Scored against the tick's truth instead, the same estimate looks worse: the swing of the
+  // legs over the latency (the reason for the capture-time truth).
+  const double x_tick = scored_mean(log_, [&](std::size_t i) {
+    return std::abs(log_.num(i, "true_phc_x_m") - log_.num(i, "raw_phc_x_m"));
+  });
+  EXPECT_GT(x_tick, 1.3 * x);
+}
+
 TEST_F(TrialOutputs, SummaryDetectionCountsTheLogsTicksAndLegRates) {
   EXPECT_EQ(summary_["detection"]["frames"].number, static_cast<double>(log_.rows.size()));
   double left = 0.0, right = 0.0;
