@@ -1,8 +1,8 @@
 // Image mode agrees with geometric mode (spec/simulation.md, "Both modes must agree"): the
 // same short trial with rendered images and the real detector, and with projected corners,
 // detects each leg on a good share of ticks and estimates the point-foot pose with errors of
-// the same order. Image mode runs at ~0.05x real time here (measured: 124 s wall for the 6 s
-// trial on the shared 2-core machine): this target is labelled "slow".
+// the same order. Image mode runs at ~0.2x real time here (measured: 31 s wall for both 6 s
+// trials on the shared 2-core machine): this target is labelled "slow".
 #include <gtest/gtest.h>
 
 #include "canefollow/config/config.hpp"
@@ -29,8 +29,8 @@ TEST(ImageMode, AgreesWithGeometricModeOnAShortStraightWalk) {
   ASSERT_EQ(geometric.sensing, "geometric");
   ASSERT_EQ(image.frames, geometric.frames);
   // The person stands for the first 2 s (start_delay_s), the far leg hidden behind the near
-  // one, so over 6 s a leg is seen on about half the ticks (measured: left 0.63 image, 0.47
-  // geometric; right above 0.5 in both).
+  // one, so over 6 s a leg is seen on about half the ticks (measured: left 0.52 image, 0.50
+  // geometric; right 0.81 and 0.77; raw estimate 0.67 cm image, 1.6 cm geometric).
   for (const TrialResult* r : {&image, &geometric}) {
     EXPECT_GT(r->left_leg_rate, 0.3) << r->sensing;
     EXPECT_GT(r->right_leg_rate, 0.3) << r->sensing;
