@@ -117,18 +117,23 @@ TEST(LegKalman, GatesAJumpAndRestartsAfterTooManyGatedFixes) {
   EXPECT_NEAR(kf.state().x, 0.6 + 1.0 * t, 1e-12);
 }
 
-TEST(LegKalman, PredictionStopsAtTheHorizon) {
-  KalmanConfig cfg;
-  cfg.max_predict_s = 0.2;
-  cfg.coast_tau_s = 0.0;  // constant velocity
-  LegKalman kf(cfg);
+/// One second of fixes of a leg moving at 1 m/s along x at 120 Hz; returns the last fix's time.
+double track_one_metre_per_second(LegKalman& kf) {
   const double dt = 1.0 / 120.0;
   double t = 0.0;
   for (int i = 0; i < 120; ++i, t += dt) {
     kf.predict(t);
     kf.update(t, {1.0 * t, 0.5, 0.0});
   }
-  const double t_last = t - dt;
+  return t - dt;
+}
+
+TEST(LegKalman, PredictionStopsAtTheHorizon) {
+  KalmanConfig cfg;
+  cfg.max_predict_s = 0.2;
+  cfg.coast_tau_s = 0.0;  // constant velocity
+  LegKalman kf(cfg);
+  const double t_last = track_one_metre_per_second(kf);
   kf.predict(t_last + 1.0);
   // Extrapolated at 1 m/s for 0.2 s only, not 1 s.
   EXPECT_NEAR(kf.state().x, t_last + 0.2, 0.01);
@@ -140,13 +145,7 @@ TEST(LegKalman, CoastingVelocityDecaysAfterTwoMissedFrames) {
   ASSERT_NEAR(cfg.coast_tau_s, 0.06, 1e-12);
   cfg.max_predict_s = 0.4;
   LegKalman kf(cfg);
-  const double dt = 1.0 / 120.0;
-  double t = 0.0;
-  for (int i = 0; i < 120; ++i, t += dt) {
-    kf.predict(t);
-    kf.update(t, {1.0 * t, 0.5, 0.0});
-  }
-  const double t_last = t - dt;
+  const double t_last = track_one_metre_per_second(kf);
   ASSERT_NEAR(kf.velocity().x(), 1.0, 1e-3);
   // 0.2 s without a fix: constant velocity for the first 1/60 s, then v decays with
   // tau = 0.06 s over the remaining 0.18333 s: x = x_last + 1/60 + 0.06 (1 - e^(-0.18333/0.06))
