@@ -28,3 +28,5 @@ cf_test(apps_serial_trial_test SOURCES test/serial_trial_test.cpp DEPS cf_app LA
 target_compile_definitions(apps_serial_trial_test PRIVATE CANEFOLLOW_BIN="$<TARGET_FILE:canefollow>"
   CANEFOLLOW_MCU_BIN="$<TARGET_FILE:canefollow-mcu>" CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
 add_dependencies(apps_serial_trial_test canefollow canefollow-mcu)
+# The serial trial spawns canefollow-mcu with the MCU tests' helper (mcu_process.hpp).
+target_include_directories(apps_serial_trial_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/canefollow-mcu/test)

@@ -129,6 +129,8 @@ class TrialObserver final : public TickObserver {
     const FusionOutput& fu = *rec.fusion;
     const TickCommand& cmd = *rec.command;
     if (tr.person_present) remember_pointfoot(rec.t_s, tr.body_pointfoot);
+    // The truth the raw estimate is scored against (and logged as true_phc_capture_*).
+    const Pose2 truth_capture = tr.person_present ? pointfoot_at(fu.t_s) : kNaNPose2;
     ++frames_;
     const bool left_seen = fu.leg(Leg::kLeft).n_used > 0;
     const bool right_seen = fu.leg(Leg::kRight).n_used > 0;
@@ -145,9 +147,8 @@ class TrialObserver final : public TickObserver {
       overall_.add(target_, tr, rec.est_phc);
       if (tr.segment >= 0 && static_cast<std::size_t>(tr.segment) < segments_.size())
         segments_[static_cast<std::size_t>(tr.segment)].add(target_, tr, rec.est_phc);
-      const Pose2 truth = pointfoot_at(fu.t_s);
-      estimation_.add(truth.x - fu.P_hc_raw.x, truth.y - fu.P_hc_raw.y,
-                      wrap_angle(truth.theta - fu.P_hc_raw.theta));
+      estimation_.add(truth_capture.x - fu.P_hc_raw.x, truth_capture.y - fu.P_hc_raw.y,
+                      wrap_angle(truth_capture.theta - fu.P_hc_raw.theta));
       if (!have_first_) {
         first_distance_m_ = tr.distance_m;
         t_first_s_ = rec.t_s;
@@ -179,7 +180,7 @@ class TrialObserver final : public TickObserver {
     }
     last_status_ = rec.status;
 
-    if (writer_ != nullptr) write_rows(rec, tr, scored);
+    if (writer_ != nullptr) write_rows(rec, tr, truth_capture, scored);
     if (!quiet_ && rec.t_s >= next_progress_s_) {
       next_progress_s_ += 10.0;
       fmt::print(stderr, "\r  t = {:6.1f} s of ~{:.0f} s, {:5.1f} m, state {:10s}", rec.t_s,
@@ -244,7 +245,8 @@ class TrialObserver final : public TickObserver {
     return history_[(newest + n - (history_size_ - 1)) % n].second;  // older than the ring
   }
 
-  void write_rows(const TickRecord& rec, const sim::WorldTruth& tr, bool scored) {
+  void write_rows(const TickRecord& rec, const sim::WorldTruth& tr, const Pose2& truth_capture,
+                  bool scored) {
     LogRow row = loop_log_row(rec, target_);
     if (tr.person_present) {
       row.true_body = arr(tr.body_pelvis);
@@ -256,8 +258,7 @@ class TrialObserver final : public TickObserver {
     }
     row.robot_world = arr(tr.X_world_body);
     row.t_capture_s = rec.fusion->t_s;
-    row.true_phc_capture = tr.person_present ? arr(pointfoot_at(rec.fusion->t_s))
-                                             : arr(kNaNPose2);
+    row.true_phc_capture = arr(truth_capture);
     row.segment = tr.person_present ? tr.segment_name : "";
     row.scored = scored;
     writer_->write_log(row);

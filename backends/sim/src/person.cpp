@@ -81,6 +81,14 @@ double Person::leg_phase(int leg) const {
   return frac(leg == kRight ? phase_ : phase_ - 0.5);
 }
 
+double Person::walking_factor() const {
+  // How far into the walking gait the person is: 0 standing, sqrt(speed / gait speed) while
+  // speeding up or slowing down (scales the leg's excursions), 1 at a steady pace.
+  return mode_ == PersonMode::kStanding
+             ? 0.0
+             : std::sqrt(std::clamp(speed_ / std::max(gait_speed_, 1e-9), 0.0, 1.0));
+}
+
 void Person::stance_ankle(const Foot& f, double lp, double walking, Vec3& p_ankle,
                           Vec3& v_ankle, double& pitch_rad) const {
   // Heel rise: from heel-off to toe-off the foot rolls over the metatarsal heads, its
@@ -94,9 +102,7 @@ void Person::stance_ankle(const Foot& f, double lp, double walking, Vec3& p_ankl
   const double phi_to = walking * gait_.toe_off_foot_pitch_rad;
   const double phi = phi_to * w * w;
   // dphi/dt = phi_to 2 w dw/dt, dw/dt = phase rate / ((1 - u_off) beta).
-  const double phi_dot = w > 0.0 && w < 1.0 + 1e-12
-                             ? phi_to * 2.0 * w * phase_rate_per_s_ / ((1.0 - u_off) * beta)
-                             : 0.0;
+  const double phi_dot = phi_to * 2.0 * w * phase_rate_per_s_ / ((1.0 - u_off) * beta);
   const double d = kForefootPerHeight * subject_.height_m;
   const double a = subject_.ankle_height_m;
   const double h = state_.X_world_pelvis.theta;
@@ -112,14 +118,9 @@ void Person::stance_ankle(const Foot& f, double lp, double walking, Vec3& p_ankl
 void Person::plan_swing(int leg) {
   Foot& f = feet_[static_cast<std::size_t>(leg)];
   const double beta = gait_.stance_fraction;
-  {
-    // The foot leaves the floor where and as fast as the heel rise left its ankle.
-    const double walking =
-        std::sqrt(std::clamp(speed_ / std::max(gait_speed_, 1e-9), 0.0, 1.0));
-    double pitch = 0.0;
-    stance_ankle(f, beta, walking, f.p_from, f.v_from, pitch);
-    f.ground_z_from = f.p_hold.z() - subject_.ankle_height_m;
-  }
+  // The foot leaves the floor where and as fast as the heel rise left its ankle.
+  double pitch_unused = 0.0;
+  stance_ankle(f, beta, walking_factor(), f.p_from, f.v_from, pitch_unused);
   f.stance = false;
   const double t_swing = (1.0 - beta) * gait_.stride_time_s * stride_time_factor_;
   double s_to = 0.0;
@@ -265,8 +266,7 @@ void Person::update_state() {
   const PathPoint pp = path_.at(s_);
   st.segment = pp.segment;
   st.pelvis_ground_z_m = pp.z_m;
-  const double walking =
-      mode_ == PersonMode::kStanding ? 0.0 : std::sqrt(std::clamp(speed_ / gait_speed_, 0.0, 1.0));
+  const double walking = walking_factor();
   const double h = pp.heading_rad;
   const Vec2 fwd(std::cos(h), std::sin(h));
   const Vec2 left(-fwd.y(), fwd.x());
@@ -297,8 +297,9 @@ void Person::update_state() {
       const double t_swing_s = (1.0 - beta) / std::max(phase_rate_per_s_, 1e-9);
       ankle = quintic_from_moving(f.p_from, t_swing_s * f.v_from, f.p_to, u);
       ankle.z() += kAnkleLiftM * walking * std::sin(kPi * u);
+      // The floor from the toe-off foothold (still p_hold in swing) to the landing one.
       const double ground_to = f.p_to.z() - subject_.ankle_height_m;
-      ground_z = f.ground_z_from + min_jerk(u) * (ground_to - f.ground_z_from);
+      ground_z += min_jerk(u) * (ground_to - ground_z);
     }
     ankle -= belt3;
     const double alpha = walking * shank_angle_rad(lp, gait_);

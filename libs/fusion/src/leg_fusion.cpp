@@ -216,8 +216,8 @@ const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses
   auto to_body = [&](const Pose2& z) { return odom ? compose(X_bo, z) : z; };
   auto vel_to_body = [&](const Vec3& v) {
     if (!odom) return v;
-    const double c = std::cos(X_bo.theta), s = std::sin(X_bo.theta);
-    return Vec3(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z());
+    const Vec2 v_body = transform_point({0.0, 0.0, X_bo.theta}, v.head<2>());  // rotation only
+    return Vec3(v_body.x(), v_body.y(), v.z());
   };
   out_.detections.clear();
   std::array<LegTick, 2> ticks{};

@@ -89,12 +89,12 @@ class Person {
     Vec3 p_hold = Vec3::Zero();  // current foothold (ankle position in stance)
     Vec3 p_from = Vec3::Zero();  // swing start (the heel-risen ankle at toe-off)
     Vec3 v_from = Vec3::Zero();  // ankle velocity at toe-off (m/s)
-    double ground_z_from = 0.0;  // floor height under the toe-off foothold
     Vec3 p_to = Vec3::Zero();    // swing target
     double s_to = 0.0;           // arc length of the target
     bool stance = true;
   };
   double leg_phase(int leg) const;
+  double walking_factor() const;
   /// Ankle of a stance foot rolled over its forefoot by the heel rise at leg phase `lp`,
   /// with its velocity; `walking` scales the rise (0 when standing).
   void stance_ankle(const Foot& f, double lp, double walking, Vec3& p_ankle, Vec3& v_ankle,
