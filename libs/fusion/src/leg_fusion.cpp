@@ -375,7 +375,12 @@ const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses
   // Eq. 11: the point-foot model, P_hc = (z_l + z_r) / 2.
   const Pose2& zl = legs[0].z;
   const Pose2& zr = legs[1].z;
-  if (legs[0].source != LegSource::kLost && legs[1].source != LegSource::kLost) {
+  if (cfg_.fusion.single_leg) {
+    // Bench Test 2: one tag on a fixture stands for the person; P_hc is its leg frame. There
+    // is no right leg: a detection of one of its ids is false (a reflection, a misread code)
+    // and must not bring a midpoint with a phantom leg.
+    out_.P_hc_raw = legs[0].source != LegSource::kLost ? zl : kNaNPose;
+  } else if (legs[0].source != LegSource::kLost && legs[1].source != LegSource::kLost) {
     out_.P_hc_raw.x = 0.5 * (zl.x + zr.x);
     out_.P_hc_raw.y = 0.5 * (zl.y + zr.y);
     // The paper's arithmetic mean of theta; the improved method's circular mean (the bisector
@@ -383,9 +388,6 @@ const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses
     out_.P_hc_raw.theta = sw_.circular_mean
                               ? wrap_angle(zl.theta + 0.5 * wrap_angle(zr.theta - zl.theta))
                               : 0.5 * (zl.theta + zr.theta);
-  } else if (cfg_.fusion.single_leg && legs[0].source != LegSource::kLost) {
-    // Bench Test 2: one tag on a fixture stands for the person; P_hc is its leg frame.
-    out_.P_hc_raw = zl;
   } else {
     out_.P_hc_raw = kNaNPose;
   }

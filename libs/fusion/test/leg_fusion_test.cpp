@@ -156,7 +156,8 @@ TEST(LegFusionScene, TrackAnklesFollowsEachCalfAxisDownToTheAnkleAlongTheLegsHea
       EXPECT_NEAR(dx, on ? -0.1141 : 0.0, 0.002) << static_cast<int>(m);
       EXPECT_NEAR(dy, on ? -0.0100 : 0.0, 0.002) << static_cast<int>(m);
       EXPECT_EQ(out.P_ankles_raw.theta, out.P_hc_raw.theta);
-      // The legs report their ankle offset either way; only the tracker input depends on the switch.
+      // The legs report their ankle offset either way; only the tracker input depends on the
+      // switch.
       EXPECT_NEAR(out.leg(Leg::kRight).p_ankle_offset.x(), -0.115, 0.002);
       // A leg unseen keeps its last offset (the ankle's lean of its latest fix).
       const FusionOutput& next =
@@ -236,6 +237,31 @@ TEST(LegFusionScene, TagOutsideTheDetectionRegionIsDroppedAndUnknownIdsReportedA
   EXPECT_EQ(out.leg(Leg::kLeft).source, LegSource::kLost);
   EXPECT_EQ(out.leg(Leg::kRight).source, LegSource::kDetected);
   EXPECT_FALSE(out.valid());  // no P_hc while one leg has never been seen
+}
+
+TEST(LegFusionScene, SingleLegBenchIgnoresAFalseDetectionOfTheOtherLegsIds) {
+  // Bench Test 2 (fusion.single_leg): the fixture's one tag is the person. A misplaced
+  // detection of a right-leg id once made the right leg "seen"; from then on the rule table
+  // stood it 0.20 m beside the tag (eq. 10, standing rule) and P_hc became their midpoint,
+  // 0.10 m off in y for the rest of the trial (found in `canefollow experiment test2`, the
+  // paper's method: y 4.2 cm instead of 0.3 cm). P_hc must stay the left leg's state.
+  for (Method m : {Method::kPaper, Method::kImproved}) {
+    Config cfg = config_for(m);
+    cfg.fusion.single_leg = true;
+    LegFusion fusion(cfg);
+    const std::vector<TagPose> left_only = render(cfg, kLeft, kRight, 0.0, nullptr, true, false);
+    const std::vector<TagPose> both = render(cfg, kLeft, kRight, 0.0, nullptr, true, true);
+    double t = 0.0;
+    for (int k = 0; k < 10; ++k, t += 1.0 / 120.0) fusion.update(t, left_only);
+    fusion.update(t, both);  // the false sighting of the right leg's ids
+    t += 1.0 / 120.0;
+    for (int k = 0; k < 60; ++k, t += 1.0 / 120.0) {  // half a second: well past delta1
+      const FusionOutput& out = fusion.update(t, left_only);
+      ASSERT_TRUE(out.valid()) << static_cast<int>(m);
+      EXPECT_NEAR(out.P_hc_raw.x, kLeft.p_body_leg.x(), 2e-3) << static_cast<int>(m);
+      EXPECT_NEAR(out.P_hc_raw.y, kLeft.p_body_leg.y(), 2e-3) << static_cast<int>(m);
+    }
+  }
 }
 
 // A TagPose of `leg` seen by `camera` whose solutions are the truth and a flipped pose that
