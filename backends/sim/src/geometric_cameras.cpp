@@ -93,8 +93,10 @@ GeometricCameras::GeometricCameras(const Config& config, const CameraSensingPara
   }
   for (const CameraConfig& c : config_.cameras) X_body_cam_.push_back(c.X_body_cam());
   // Free-running cameras: each starts at its own phase of the frame period.
-  schedule_.emplace(config_.cameras.size(), config_.rate_hz, params_.latency_s,
-                    params_.latency_jitter_s, rng_);
+  schedule_.emplace(config_.cameras.size(),
+                    FrameTiming{config_.rate_hz, params_.latency_s, params_.camera_latency_spread_s,
+                                params_.frame_jitter_s},
+                    rng_);
 }
 
 bool GeometricCameras::camera_failed(int camera, double t) const {

@@ -23,7 +23,9 @@ ImageCameras::ImageCameras(const Config& cfg, const SimWorld& world, std::uint64
     X_body_cam_.push_back(c.X_body_cam());
     lighting_.push_back(1.0);
   }
-  schedule_.emplace(cfg.cameras.size(), cfg.rate_hz, params_.latency_s, params_.latency_jitter_s,
+  schedule_.emplace(cfg.cameras.size(),
+                    FrameTiming{cfg.rate_hz, params_.latency_s, params_.camera_latency_spread_s,
+                                params_.frame_jitter_s},
                     rng_);
 }
 
@@ -85,7 +87,8 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
       const Vec3 b = X_cam_world_prev * p_world;
       const CameraConfig& c = cfg_.cameras[i];
       if (a.z() > 0.05 && b.z() > 0.05) {
-        const Vec2 du(c.fx * (a.x() / a.z() - b.x() / b.z()), c.fy * (a.y() / a.z() - b.y() / b.z()));
+        const Vec2 du(c.fx * (a.x() / a.z() - b.x() / b.z()),
+                      c.fy * (a.y() / a.z() - b.y() / b.z()));
         const double px_per_s = du.norm() / (scene.t_s - earlier.t_s);
         blur_px = px_per_s * params_.exposure_s;
         blur_angle = std::atan2(du.y(), du.x());

@@ -32,10 +32,14 @@ struct CameraSensingParameters {
   // frame period caps it at 8.3 ms).
   double exposure_s = 0.003;
   // Capture (mid-exposure) to delivery: a UVC camera at 120 Hz delivers a frame one to two
-  // frame periods after capture plus USB transfer and decode, 15-30 ms (estimate from
-  // UVC latency measurements of webcams at high frame rates).
+  // frame periods after capture plus USB transfer and decode, 15-30 ms (estimate from UVC
+  // latency measurements of webcams at high frame rates). That spread is between cameras
+  // (each its own model, hub and driver path), drawn once per camera; from one frame to the
+  // next a camera's latency varies only by the host's wake-up, a fraction of a millisecond
+  // on an idle Linux host (the isochronous transfer is locked to the sensor's frame clock).
   double latency_s = 0.020;
-  double latency_jitter_s = 0.004;  // uniform +- this
+  double camera_latency_spread_s = 0.004;  // each camera: latency_s +- this, uniform
+  double frame_jitter_s = 0.0005;          // each frame: its camera's latency +- this, uniform
   // Detection fails beyond this angle between the view ray and the tag normal, fitted to the
   // image mode: its detection rate falls through 50 % at 63.5 deg (57 % at 60-65 deg, 24 % at
   // 65-70 deg; sensing_fit_test.cpp). The literature gives 65-75 deg (Olson 2011, Wang &
