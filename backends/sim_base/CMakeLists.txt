@@ -3,7 +3,7 @@
 cf_library(sim_base SOURCES src/sim_base.cpp src/image_cameras.cpp
   DEPS canefollow::sim canefollow::sim_render canefollow::firmware_host canefollow::protocol
        canefollow::seam)
-# The geometric mode's corner noise and view limit against the image mode (renders ~3 s of
-# frames: "slow").
+# The geometric mode's corner noise, view limit and blur limit against the image mode (renders
+# about 9 s of frames: "slow").
 cf_test(sim_sensing_fit_test SOURCES test/sensing_fit_test.cpp
   DEPS canefollow::sim_base canefollow::perception LABELS slow)

@@ -29,8 +29,8 @@ TEST(ImageMode, AgreesWithGeometricModeOnAShortStraightWalk) {
   ASSERT_EQ(geometric.sensing, "geometric");
   ASSERT_EQ(image.frames, geometric.frames);
   // The person stands for the first 2 s (start_delay_s), the far leg hidden behind the near
-  // one, so over 6 s the far leg is seen on about half the ticks (measured: left 0.56 image,
-  // 0.56 geometric; right 0.87 and 0.97; raw estimate 0.64 cm image, 1.2 cm geometric).
+  // one, so over 6 s the far leg is seen on about half the ticks (measured: left 0.57 image,
+  // 0.59 geometric; right 0.98 and 0.98; raw estimate 0.59 cm image, 0.52 cm geometric).
   for (const TrialResult* r : {&image, &geometric}) {
     EXPECT_GT(r->left_leg_rate, 0.3) << r->sensing;
     EXPECT_GT(r->right_leg_rate, 0.3) << r->sensing;

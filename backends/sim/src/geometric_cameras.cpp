@@ -99,6 +99,16 @@ GeometricCameras::GeometricCameras(const Config& config, const CameraSensingPara
                     rng_);
 }
 
+double image_blur_px(const CameraConfig& cam, const Vec3& p_cam_now, const Vec3& p_cam_before,
+                     double dt_s, double exposure_s, double* angle_rad) {
+  if (angle_rad != nullptr) *angle_rad = 0.0;
+  if (!(dt_s > 0.0) || p_cam_now.z() <= 0.05 || p_cam_before.z() <= 0.05) return 0.0;
+  const Vec2 du(cam.fx * (p_cam_now.x() / p_cam_now.z() - p_cam_before.x() / p_cam_before.z()),
+                cam.fy * (p_cam_now.y() / p_cam_now.z() - p_cam_before.y() / p_cam_before.z()));
+  if (angle_rad != nullptr) *angle_rad = std::atan2(du.y(), du.x());
+  return du.norm() / dt_s * exposure_s;
+}
+
 bool GeometricCameras::camera_failed(int camera, double t) const {
   for (const Event& e : events_) {
     if (e.type == EventType::kCameraFail && e.camera == camera && e.active(t)) return true;
@@ -143,6 +153,12 @@ bool GeometricCameras::occluded(const Vec3& c, const Vec3& q, const SceneSnapsho
     if (std::abs(p_tag.x()) <= half && std::abs(p_tag.y()) <= half) return true;
   }
   return false;
+}
+
+double GeometricCameras::blur_detection_rate(double blur_cells) const {
+  return 1.0 - std::clamp((blur_cells - params_.blur_fail_start_cells) /
+                              (params_.blur_fail_full_cells - params_.blur_fail_start_cells),
+                          0.0, 1.0);
 }
 
 GeometricCameras::Visibility GeometricCameras::visibility(int camera, const SceneSnapshot& scene,
@@ -207,22 +223,15 @@ void GeometricCameras::detect(int camera, const SceneSnapshot& scene, const Scen
     const double cell_px = edge / 8.0;
     // Motion blur: image speed of the tag centre (pinhole) times the exposure.
     double blur_px = 0.0;
-    const int j_earlier =
-        j < earlier.n_tags && earlier.tags[static_cast<std::size_t>(j)].id == tag.id ? j : -1;
-    const double dt = scene.t_s - earlier.t_s;
-    if (j_earlier >= 0 && dt > 1e-6) {
-      const Vec3 a = X_cam_tag.translation();
-      const Vec3 b = (earlier.X_world_body * X_body_cam).inverse() *
-                     earlier.tags[static_cast<std::size_t>(j)].X_world_tag.translation();
-      const Vec2 pa(cam.fx * a.x() / a.z(), cam.fy * a.y() / a.z());
-      const Vec2 pb(cam.fx * b.x() / b.z(), cam.fy * b.y() / b.z());
-      blur_px = (pa - pb).norm() / dt * params_.exposure_s;
+    if (j < earlier.n_tags && earlier.tags[static_cast<std::size_t>(j)].id == tag.id) {
+      blur_px =
+          image_blur_px(cam, X_cam_tag.translation(),
+                        (earlier.X_world_body * X_body_cam).inverse() *
+                            earlier.tags[static_cast<std::size_t>(j)].X_world_tag.translation(),
+                        scene.t_s - earlier.t_s, params_.exposure_s);
     }
     const double blur_cells = blur_px / cell_px;
-    const double p_fail =
-        std::clamp((blur_cells - params_.blur_fail_start_cells) /
-                       (params_.blur_fail_full_cells - params_.blur_fail_start_cells),
-                   0.0, 1.0);
+    const double p_fail = 1.0 - blur_detection_rate(blur_cells);
     if (p_fail > 0.0 && u01(rng) < p_fail) continue;
     const double sigma = std::hypot(params_.pixel_noise_px, params_.blur_noise_per_px * blur_px);
     TagDetection d;

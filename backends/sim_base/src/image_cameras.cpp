@@ -10,6 +10,7 @@ namespace {
 // darker than the background on average (an estimate; clothes vary).
 constexpr double kTrouserExtraRadiusM = 0.01;
 constexpr std::uint8_t kTrouserGray = 70;
+constexpr double kBackgroundDistanceM = 1.5;  // where the background's blur is evaluated
 // Sensor noise of a small 640x480 global-shutter sensor at indoor/outdoor exposure: about
 // 2 grey levels rms (estimate from typical USB camera noise).
 constexpr double kImageNoiseSigma = 2.0;
@@ -60,40 +61,43 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
     lighting_[i] = std::clamp(lighting_[i] + drift(rng_), 0.7, 1.2);
     if (camera_failed(cam, scene.t_s)) continue;
     if (u01(rng_) < params_.drop_rate) continue;
+    const Pose3 X_world_cam = scene.X_world_body * X_body_cam_[i];
+    const Pose3 X_cam_world = X_world_cam.inverse();
+    const Pose3 X_cam_world_before = (earlier.X_world_body * X_body_cam_[i]).inverse();
+    const CameraConfig& c = cfg_.cameras[i];
+    const double dt_s = scene.t_s - earlier.t_s;
+    // Each tag is blurred by its own image motion (its calf's and the camera's), as in the
+    // geometric mode.
     tags_.clear();
     for (int k = 0; k < scene.n_tags; ++k) {
       const SceneTag& st = scene.tags[static_cast<std::size_t>(k)];
       if (tag_hidden(st.id, st.leg, scene.t_s)) continue;
-      tags_.push_back({st.X_world_tag, st.id, cfg_.tags.size_m});
+      RenderTag rt{st.X_world_tag, st.id, cfg_.tags.size_m};
+      if (k < earlier.n_tags && earlier.tags[static_cast<std::size_t>(k)].id == st.id) {
+        rt.blur_px =
+            image_blur_px(c, X_cam_world * st.X_world_tag.translation(),
+                          X_cam_world_before *
+                              earlier.tags[static_cast<std::size_t>(k)].X_world_tag.translation(),
+                          dt_s, params_.exposure_s, &rt.blur_angle_rad);
+      }
+      tags_.push_back(rt);
     }
     cylinders_.clear();
     for (int k = 0; k < scene.n_calves; ++k) {
-      const SceneCalf& c = scene.calves[static_cast<std::size_t>(k)];
+      const SceneCalf& cf = scene.calves[static_cast<std::size_t>(k)];
       cylinders_.push_back(
-          {c.p_world_a, c.p_world_b, c.radius_m + kTrouserExtraRadiusM, kTrouserGray});
+          {cf.p_world_a, cf.p_world_b, cf.radius_m + kTrouserExtraRadiusM, kTrouserGray});
     }
-    const Pose3 X_world_cam = scene.X_world_body * X_body_cam_[i];
-    const Pose3 X_cam_world = X_world_cam.inverse();
-    // Motion blur: how far the image of the scene centre (the person) moves during the
-    // exposure, from the camera's motion between two snapshots.
+    // The background (static in the world, about 1.5 m away along the optical axis) is
+    // blurred by the camera's own motion.
     RenderSettings settings;
     settings.lighting_gain = lighting_[i];
     settings.noise_sigma = kImageNoiseSigma;
-    double blur_px = 0.0, blur_angle = 0.0;
-    if (!tags_.empty() && scene.t_s > earlier.t_s) {
-      const Pose3 X_cam_world_prev = (earlier.X_world_body * X_body_cam_[i]).inverse();
-      const Vec3 p_world = tags_.front().X_world_tag.translation();
-      const Vec3 a = X_cam_world * p_world;
-      const Vec3 b = X_cam_world_prev * p_world;
-      const CameraConfig& c = cfg_.cameras[i];
-      if (a.z() > 0.05 && b.z() > 0.05) {
-        const Vec2 du(c.fx * (a.x() / a.z() - b.x() / b.z()),
-                      c.fy * (a.y() / a.z() - b.y() / b.z()));
-        const double px_per_s = du.norm() / (scene.t_s - earlier.t_s);
-        blur_px = px_per_s * params_.exposure_s;
-        blur_angle = std::atan2(du.y(), du.x());
-      }
-    }
+    const Vec3 p_world_background = X_world_cam * Vec3(0.0, 0.0, kBackgroundDistanceM);
+    double blur_angle = 0.0;
+    const double blur_px =
+        image_blur_px(c, X_cam_world * p_world_background, X_cam_world_before * p_world_background,
+                      dt_s, params_.exposure_s, &blur_angle);
     settings.motion_blur_px = blur_px;
     settings.motion_blur_angle_rad = blur_angle;
     CameraFrame frame;

@@ -1,17 +1,20 @@
-// The geometric mode's corner noise and view-angle limit, fitted to what the image mode
-// measures (spec/simulation.md: "add pixel noise fitted to what the image mode measures").
-// The image mode renders the paper's Test 3 (bench-detect: the robot standing by a treadmill,
-// P1 walking at 1 m/s) and runs the real detector; its corners are compared with the
-// renderer's true corners, and its detections with the geometric mode's visibility of the
-// same snapshots. Prints the fit; asserts that the geometric parameters match it.
+// The geometric mode's corner noise, view-angle limit and motion-blur limit, fitted to what
+// the image mode measures (spec/simulation.md: "add pixel noise fitted to what the image mode
+// measures"). The image mode renders the paper's Test 3 (bench-detect: the robot standing by a
+// treadmill, P1 walking at 1 m/s) and followed walks at 1.0 and 1.5 m/s, and runs the real
+// detector; its corners are compared with the renderer's true corners, and its detections
+// with the geometric mode's visibility of the same snapshots. Prints the fit; asserts that
+// the geometric parameters match it.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
+#include "../../sim/test/follower.hpp"
 #include "canefollow/config/config.hpp"
 #include "canefollow/perception/detector.hpp"
+#include "canefollow/perception/pose.hpp"
 #include "canefollow/sim/image_cameras.hpp"
 #include "canefollow/sim/render.hpp"
 #include "canefollow/sim/world.hpp"
@@ -20,11 +23,11 @@ namespace canefollow::sim {
 namespace {
 
 struct Fit {
-  double corner_sd_px = 0.0;   // per axis, over matched corners
+  double corner_sd_px = 0.0;  // per axis, over matched corners
   int corners = 0;
-  int geometric_visible = 0;   // (frame, tag) pairs the geometric mode calls visible
-  int image_detected = 0;      // ... of which the image mode detected
-  int image_only = 0;          // detected in the image, not visible geometrically
+  int geometric_visible = 0;  // (frame, tag) pairs the geometric mode calls visible
+  int image_detected = 0;     // ... of which the image mode detected
+  int image_only = 0;         // detected in the image, not visible geometrically
   // Detection rate of all in-view, unoccluded pairs by view angle (5 deg bins, 0-90), the
   // geometric view limit switched off for it.
   std::array<int, 18> by_angle_visible{};
@@ -62,8 +65,8 @@ Fit measure(double duration_s) {
       const std::vector<TagDetection> dets = detector.detect(f.image, f.camera);
       for (int k = 0; k < scene.n_tags; ++k) {
         const SceneTag& st = scene.tags[static_cast<std::size_t>(k)];
-        const bool visible =
-            world.cameras().visibility(f.camera, scene, k) == GeometricCameras::Visibility::kVisible;
+        const bool visible = world.cameras().visibility(f.camera, scene, k) ==
+                             GeometricCameras::Visibility::kVisible;
         const TagDetection* d = nullptr;
         for (const TagDetection& x : dets) {
           if (x.tag_id == st.id) d = &x;
@@ -71,10 +74,11 @@ Fit measure(double duration_s) {
         const Pose3 X_cam_tag = X_cam_world * st.X_world_tag;
         const Vec3 normal_out = -X_cam_tag.linear().col(2);
         const Vec3 to_cam = -X_cam_tag.translation().normalized();
-        const double angle_deg = rad_to_deg(std::acos(std::clamp(normal_out.dot(to_cam), -1.0, 1.0)));
+        const double angle_deg =
+            rad_to_deg(std::acos(std::clamp(normal_out.dot(to_cam), -1.0, 1.0)));
         const auto bin = static_cast<std::size_t>(std::clamp(angle_deg / 5.0, 0.0, 17.0));
-        const bool in_view = wide.visibility(f.camera, scene, k) ==
-                             GeometricCameras::Visibility::kVisible;
+        const bool in_view =
+            wide.visibility(f.camera, scene, k) == GeometricCameras::Visibility::kVisible;
         if (in_view) {
           ++fit.by_angle_visible[bin];
           if (d != nullptr) ++fit.by_angle_detected[bin];
@@ -104,12 +108,14 @@ Fit measure(double duration_s) {
 TEST(SensingFit, GeometricNoiseAndViewLimitMatchTheImageMode) {
   const Fit fit = measure(3.0);
   const CameraSensingParameters p = SimParameters{}.cameras;
-  std::printf("image mode: %d matched corners, sd %.3f px per axis (geometric pixel_noise_px %.3f)\n",
-              fit.corners, fit.corner_sd_px, p.pixel_noise_px);
-  std::printf("geometric-visible (frame, tag) pairs %d, detected in the image %d (%.1f %%); "
-              "detected but not geometric-visible %d\n",
-              fit.geometric_visible, fit.image_detected,
-              100.0 * fit.image_detected / std::max(1, fit.geometric_visible), fit.image_only);
+  std::printf(
+      "image mode: %d matched corners, sd %.3f px per axis (geometric pixel_noise_px %.3f)\n",
+      fit.corners, fit.corner_sd_px, p.pixel_noise_px);
+  std::printf(
+      "geometric-visible (frame, tag) pairs %d, detected in the image %d (%.1f %%); "
+      "detected but not geometric-visible %d\n",
+      fit.geometric_visible, fit.image_detected,
+      100.0 * fit.image_detected / std::max(1, fit.geometric_visible), fit.image_only);
   // The view limit: where the detection rate falls through 50 %, interpolated linearly
   // between the centres of the 5 deg bins (with at least 20 samples) around the crossing.
   double limit_deg = 90.0;
@@ -139,6 +145,118 @@ TEST(SensingFit, GeometricNoiseAndViewLimitMatchTheImageMode) {
   // detects little the geometric mode calls hidden.
   EXPECT_GT(fit.image_detected, 0.85 * fit.geometric_visible);
   EXPECT_LT(fit.image_only, 0.1 * fit.geometric_visible);
+}
+
+// Detection rate of the image mode by the tag's motion blur on a followed walk (the robot
+// moving, the legs swinging; Test 3's standing robot sees less blur): the (frame, tag) pairs
+// the geometric mode calls visible, binned by the geometric mode's blur in bit cells (its
+// image motion during the exposure over an eighth of its mean edge).
+struct BlurFit {
+  static constexpr std::size_t kBins = 12;  // 0.25 cell wide, 0 .. 3 cells
+  std::array<int, kBins> visible{};
+  std::array<int, kBins> detected{};
+  std::array<double, kBins> modelled{};  // sum of the geometric mode's blur detection rate
+};
+
+void measure_walk(double duration_s, double speed_mps, unsigned seed, BlurFit& fit) {
+  const Config cfg = default_config();
+  Scenario scenario = load_scenario("straight", std::string(CANEFOLLOW_SOURCE_DIR) + "/scenarios");
+  scenario.speed.constant_mps = speed_mps;
+  const Subject subject = subject_by_name("P1");
+  SimWorld world(cfg, scenario, subject, Ground::kAsphalt, seed);
+  ImageCameras cameras(cfg, world, seed);
+  Detector detector(cfg.tags.family, cfg.detector);
+  const CameraSensingParameters p = SimParameters{}.cameras;
+  std::vector<CameraFrame> frames;
+  const double dt = 0.002;
+  const double t_start = scenario.start_delay_s + 1.0;
+  int step = 0;
+  for (double t = 0.0; t < t_start + duration_s; t += dt, ++step) {
+    world.step(dt, testing::truth_follower(world, cfg));
+    if (t < t_start || step % 4 != 0) continue;
+    cameras.read(world.time_s(), world.scene_history(), frames);
+    for (const CameraFrame& f : frames) {
+      const SceneSnapshot& scene = world.scene_history().at_or_before(f.t_capture_s);
+      const SceneSnapshot& earlier = world.scene_history().before(scene);
+      const auto cam = static_cast<std::size_t>(f.camera);
+      const CameraConfig& c = cfg.cameras[cam];
+      const Pose3 X_cam_world = (scene.X_world_body * c.X_body_cam()).inverse();
+      const Pose3 X_cam_world_before = (earlier.X_world_body * c.X_body_cam()).inverse();
+      const std::vector<TagDetection> dets = detector.detect(f.image, f.camera);
+      for (int k = 0; k < scene.n_tags; ++k) {
+        const SceneTag& st = scene.tags[static_cast<std::size_t>(k)];
+        if (world.cameras().visibility(f.camera, scene, k) !=
+            GeometricCameras::Visibility::kVisible)
+          continue;
+        if (k >= earlier.n_tags || earlier.tags[static_cast<std::size_t>(k)].id != st.id) continue;
+        bool detected = false;
+        for (const TagDetection& x : dets) detected = detected || x.tag_id == st.id;
+        const Pose3 X_cam_tag = X_cam_world * st.X_world_tag;
+        std::vector<Vec3> p_cam;
+        for (const Vec3& q : tag_object_corners(cfg.tags.size_m)) p_cam.push_back(X_cam_tag * q);
+        const std::vector<Vec2> px = project_to_pixels(p_cam, c);
+        double edge = 0.0;
+        for (std::size_t j = 0; j < 4; ++j) edge += 0.25 * (px[(j + 1) % 4] - px[j]).norm();
+        const double blur_px =
+            image_blur_px(c, X_cam_tag.translation(),
+                          X_cam_world_before *
+                              earlier.tags[static_cast<std::size_t>(k)].X_world_tag.translation(),
+                          scene.t_s - earlier.t_s, p.exposure_s);
+        const double cells = blur_px / (edge / 8.0);
+        const auto bin = static_cast<std::size_t>(
+            std::clamp(cells / 0.25, 0.0, static_cast<double>(BlurFit::kBins - 1)));
+        ++fit.visible[bin];
+        if (detected) ++fit.detected[bin];
+        fit.modelled[bin] += world.cameras().blur_detection_rate(cells);
+      }
+    }
+  }
+}
+
+TEST(SensingFit, GeometricBlurLimitMatchesTheImageMode) {
+  BlurFit fit;
+  measure_walk(3.0, 1.0, 3, fit);
+  measure_walk(3.0, 1.5, 4, fit);
+  int pairs = 0, image_detected = 0;
+  double geometric_detected = 0.0;
+  for (std::size_t b = 0; b < BlurFit::kBins; ++b) {
+    const int n = fit.visible[b];
+    if (n == 0) continue;
+    pairs += n;
+    image_detected += fit.detected[b];
+    geometric_detected += fit.modelled[b];
+    std::printf("  blur %.2f-%.2f cells: %4d visible, image %5.1f %%, geometric %5.1f %%\n",
+                0.25 * static_cast<double>(b), 0.25 * static_cast<double>(b + 1), n,
+                100.0 * fit.detected[b] / n, 100.0 * fit.modelled[b] / n);
+  }
+  std::printf("all: %d visible, image %.1f %%, geometric %.1f %%\n", pairs,
+              100.0 * image_detected / std::max(1, pairs),
+              100.0 * geometric_detected / std::max(1, pairs));
+  ASSERT_GT(pairs, 1000);
+  // Where the image mode's rate falls through 50 %, interpolated between the centres of the
+  // bins (with at least 10 samples) around the crossing; the geometric ramp's midpoint must
+  // be there within a quarter of a cell.
+  const CameraSensingParameters p = SimParameters{}.cameras;
+  double half_cells = -1.0, prev_rate = -1.0, prev_centre = 0.0;
+  for (std::size_t b = 0; b < BlurFit::kBins; ++b) {
+    const int n = fit.visible[b];
+    if (n < 10) continue;
+    const double rate = static_cast<double>(fit.detected[b]) / n;
+    const double centre = 0.25 * static_cast<double>(b) + 0.125;
+    if (rate < 0.5 && prev_rate >= 0.5 && half_cells < 0.0) {
+      half_cells = prev_centre + (centre - prev_centre) * (prev_rate - 0.5) / (prev_rate - rate);
+    }
+    prev_rate = rate;
+    prev_centre = centre;
+    // Bin by bin (at least 20 samples) the two agree within 15 points.
+    if (n >= 20) {
+      EXPECT_NEAR(fit.modelled[b] / n, rate, 0.15) << "blur bin " << b;
+    }
+  }
+  std::printf("image mode: detection falls through 50 %% at %.2f cells of blur (geometric %.2f)\n",
+              half_cells, 0.5 * (p.blur_fail_start_cells + p.blur_fail_full_cells));
+  ASSERT_GT(half_cells, 0.0);
+  EXPECT_NEAR(0.5 * (p.blur_fail_start_cells + p.blur_fail_full_cells), half_cells, 0.25);
 }
 
 }  // namespace

@@ -16,7 +16,26 @@
 namespace canefollow::sim {
 namespace {
 
-constexpr int kSupersample = 2;     // the ideal canvas is drawn at this scale, then averaged
+constexpr int kSupersample = 2;  // the ideal canvas is drawn at this scale, then averaged
+
+// A normalised linear motion-blur kernel of `length_px` along `angle_rad` (an odd square).
+cv::Mat line_kernel(double length_px, double angle_rad) {
+  const int len = static_cast<int>(std::ceil(length_px));
+  const int ksize = 2 * (len / 2) + 1;
+  cv::Mat kernel = cv::Mat::zeros(ksize, ksize, CV_32F);
+  const double c = 0.5 * (ksize - 1);
+  const double dx = std::cos(angle_rad);
+  const double dy = std::sin(angle_rad);
+  const int steps = 4 * ksize;
+  for (int i = 0; i <= steps; ++i) {
+    const double t = (static_cast<double>(i) / steps - 0.5) * length_px;
+    const int kx = std::clamp(static_cast<int>(std::lround(c + t * dx)), 0, ksize - 1);
+    const int ky = std::clamp(static_cast<int>(std::lround(c + t * dy)), 0, ksize - 1);
+    kernel.at<float>(ky, kx) += 1.0f;
+  }
+  kernel /= cv::sum(kernel)[0];
+  return kernel;
+}
 constexpr int kTexelsPerCell = 8;   // bitmap upsampling, so bilinear warps keep sharp edges
 constexpr double kNearZ_m = 0.02;   // points closer than this to the camera plane are culled
 constexpr int kCircleSamples = 24;  // per end circle of a cylinder's silhouette
@@ -160,6 +179,14 @@ cv::Mat Renderer::render(const Pose3& X_cam_world, const std::vector<RenderTag>&
     }
   }
 
+  // The background is static in the world: it is blurred by the camera's own motion.
+  if (settings.motion_blur_px > 1.0) {
+    cv::filter2D(
+        canvas, canvas, -1,
+        line_kernel(settings.motion_blur_px * kSupersample, settings.motion_blur_angle_rad),
+        cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+  }
+
   // Scene primitives, far to near.
   std::vector<Primitive> prims;
   for (size_t i = 0; i < tags.size(); ++i) {
@@ -216,11 +243,14 @@ cv::Mat Renderer::render(const Pose3& X_cam_world, const std::vector<RenderTag>&
         y0 = std::min(y0, p.y);
         y1 = std::max(y1, p.y);
       }
-      const cv::Rect box =
-          cv::Rect(
-              cv::Point(static_cast<int>(std::floor(x0)) - 1, static_cast<int>(std::floor(y0)) - 1),
-              cv::Point(static_cast<int>(std::ceil(x1)) + 2, static_cast<int>(std::ceil(y1)) + 2)) &
-          cv::Rect(0, 0, big.width, big.height);
+      // The tag's own blur, in canvas pixels; the box grows by half of it on every side.
+      const double blur_canvas = tag.blur_px > 0.5 ? tag.blur_px * kSupersample : 0.0;
+      const int pad = 1 + static_cast<int>(std::ceil(0.5 * blur_canvas));
+      const cv::Rect box = cv::Rect(cv::Point(static_cast<int>(std::floor(x0)) - pad,
+                                              static_cast<int>(std::floor(y0)) - pad),
+                                    cv::Point(static_cast<int>(std::ceil(x1)) + pad + 1,
+                                              static_cast<int>(std::ceil(y1)) + pad + 1)) &
+                           cv::Rect(0, 0, big.width, big.height);
       if (box.empty()) continue;
       std::array<cv::Point2f, 4> dst_roi;
       for (size_t k = 0; k < 4; ++k) {
@@ -231,7 +261,27 @@ cv::Mat Renderer::render(const Pose3& X_cam_world, const std::vector<RenderTag>&
       cv::Mat lit;
       cv::LUT(texture(tag.id).texels, lut, lit);
       cv::Mat roi = canvas(box);
-      cv::warpPerspective(lit, roi, h, roi.size(), cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
+      if (blur_canvas <= 0.0) {
+        cv::warpPerspective(lit, roi, h, roi.size(), cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
+      } else {
+        // Blurred by its own motion: the tag warped onto black (premultiplied by its
+        // coverage) and its coverage are smeared by the same kernel, then composited over
+        // what is behind it.
+        cv::Mat color, cover;
+        cv::warpPerspective(lit, color, h, roi.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+                            cv::Scalar::all(0));
+        cv::warpPerspective(cv::Mat(lit.size(), CV_8UC1, cv::Scalar::all(255)), cover, h,
+                            roi.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+        const cv::Mat kernel = line_kernel(blur_canvas, tag.blur_angle_rad);
+        cv::Mat color_f, cover_f, behind_f;
+        color.convertTo(color_f, CV_32F);
+        cover.convertTo(cover_f, CV_32F, 1.0 / 255.0);
+        cv::filter2D(color_f, color_f, -1, kernel, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+        cv::filter2D(cover_f, cover_f, -1, kernel, cv::Point(-1, -1), 0.0, cv::BORDER_CONSTANT);
+        roi.convertTo(behind_f, CV_32F);
+        cv::Mat out_f = behind_f.mul(1.0 - cover_f) + color_f;
+        out_f.convertTo(roi, CV_8U);
+      }
     } else {
       const RenderCylinder& cyl = occluders[static_cast<size_t>(prim.cylinder_index)];
       const Vec3 a = X_cam_world * cyl.p_world_a;
@@ -272,23 +322,6 @@ cv::Mat Renderer::render(const Pose3& X_cam_world, const std::vector<RenderTag>&
 
   cv::Mat f;
   image.convertTo(f, CV_32F, gain);
-  if (settings.motion_blur_px > 1.0) {
-    const int len = static_cast<int>(std::ceil(settings.motion_blur_px));
-    const int ksize = 2 * (len / 2) + 1;
-    cv::Mat kernel = cv::Mat::zeros(ksize, ksize, CV_32F);
-    const double c = 0.5 * (ksize - 1);
-    const double dx = std::cos(settings.motion_blur_angle_rad);
-    const double dy = std::sin(settings.motion_blur_angle_rad);
-    const int steps = 4 * ksize;
-    for (int i = 0; i <= steps; ++i) {
-      const double t = (static_cast<double>(i) / steps - 0.5) * settings.motion_blur_px;
-      const int kx = std::clamp(static_cast<int>(std::lround(c + t * dx)), 0, ksize - 1);
-      const int ky = std::clamp(static_cast<int>(std::lround(c + t * dy)), 0, ksize - 1);
-      kernel.at<float>(ky, kx) += 1.0f;
-    }
-    kernel /= cv::sum(kernel)[0];
-    cv::filter2D(f, f, -1, kernel, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
-  }
   if (settings.noise_sigma > 0.0) {
     cv::Mat noise(f.size(), CV_32F);
     cv::RNG cv_rng(static_cast<uint64_t>(rng()) << 32 | rng());

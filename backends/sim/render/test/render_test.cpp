@@ -112,6 +112,52 @@ TEST(Renderer, SameSeedSameImageOtherSeedOther) {
   EXPECT_GT(cv::norm(ia, ic, cv::NORM_INF), 0.0);
 }
 
+// Gradient energy (sum of squared differences between neighbours) along u and along v in
+// the box around a frontal tag at 0.5 m (40 mm at fx 420: 34 px, centred).
+std::array<double, 2> gradient_energy(const RenderTag& tag, const RenderSettings& settings) {
+  Renderer renderer(CameraConfig{});
+  std::mt19937 rng(4);
+  const cv::Mat img = renderer.render(Pose3::Identity(), {tag}, {}, settings, rng);
+  cv::Mat f;
+  img.convertTo(f, CV_64F);
+  const cv::Rect box(319 - 24, 239 - 24, 49, 49);
+  double eu = 0.0, ev = 0.0;
+  for (int r = box.y; r < box.y + box.height; ++r) {
+    for (int c = box.x; c < box.x + box.width; ++c) {
+      const double du = f.at<double>(r, c + 1) - f.at<double>(r, c);
+      const double dv = f.at<double>(r + 1, c) - f.at<double>(r, c);
+      eu += du * du;
+      ev += dv * dv;
+    }
+  }
+  return {eu, ev};
+}
+
+TEST(Renderer, ATagIsBlurredByItsOwnMotionAndNotByTheBackgrounds) {
+  RenderSettings sharp;
+  sharp.noise_sigma = 0.0;
+  sharp.clutter_shapes = 0;
+  const RenderTag still = tag_at(Vec3(0.0, 0.0, 0.5), 0.0, 1);
+  const std::array<double, 2> e0 = gradient_energy(still, sharp);
+  // Its own motion, 8 px along u during the exposure (a swinging calf): the edges across u
+  // are smeared over 8 px, a cell is 4.2 px wide, so most of the u gradient goes, while the
+  // edges across v keep most of theirs (only their ends are smeared). Measured: 0.10 and
+  // 0.72 of the sharp tag's.
+  RenderTag moving = still;
+  moving.blur_px = 8.0;
+  moving.blur_angle_rad = 0.0;
+  const std::array<double, 2> e1 = gradient_energy(moving, sharp);
+  EXPECT_LT(e1[0], 0.4 * e0[0]);
+  EXPECT_GT(e1[1], 0.6 * e0[1]);
+  // The background blurred by the camera's motion (8 px), the tag moving with the camera
+  // (a followed calf): the tag stays as sharp as when nothing moves.
+  RenderSettings camera_moving = sharp;
+  camera_moving.motion_blur_px = 8.0;
+  const std::array<double, 2> e2 = gradient_energy(still, camera_moving);
+  EXPECT_NEAR(e2[0], e0[0], 0.02 * e0[0]);
+  EXPECT_NEAR(e2[1], e0[1], 0.02 * e0[1]);
+}
+
 TEST(Renderer, UnknownFamilyIsRejected) {
   EXPECT_THROW(Renderer(CameraConfig{}, "tag99h1"), std::invalid_argument);
 }

@@ -47,9 +47,14 @@ struct CameraSensingParameters {
   double max_view_angle_deg = 63.5;
   double image_margin_px = 2.0;  // a corner this close to the border fails the quad fit
   double min_edge_px = 8.0;      // tag36h11 needs about 1 px per bit cell (8 cells)
-  // Motion blur: decoding fails progressively when the blur spans 0.7 to 1.5 bit cells.
-  double blur_fail_start_cells = 0.7;
-  double blur_fail_full_cells = 1.5;
+  // Motion blur: decoding fails progressively when the blur spans 1.5 to 2.2 bit cells,
+  // fitted to the image mode (each tag blurred by its own image motion) on followed walks at
+  // 1.0 and 1.5 m/s: it detects 94 % of visible tags up to 1.5 cells, 77 % at 1.5-1.75, 52 %
+  // at 1.75-2.0, 7 % at 2.0-2.25 and none beyond (sensing_fit_test.cpp). Was an estimate of
+  // 0.7 to 1.5 cells until 2026-12, when the image mode still blurred tags by the camera's
+  // motion alone.
+  double blur_fail_start_cells = 1.5;
+  double blur_fail_full_cells = 2.2;
   double drop_rate = 0.002;     // frames lost on the USB link (isochronous drops): estimate
   double false_rate = 0.003;    // frames with one false or misplaced detection (0.1-1 %)
   double hamming1_rate = 0.01;  // true detections decoded with one corrected bit
@@ -58,6 +63,13 @@ struct CameraSensingParameters {
   double plate_per_tag_size = 10.0 / 8.0;
   int family_size = 587;  // tag36h11 has 587 codes
 };
+
+/// How far the image of a point moves during the exposure (pinhole, px), from its positions
+/// in the camera frame at two instants `dt_s` apart (its own motion and the camera's), and in
+/// `angle_rad` its direction in the image (0: along +u). Zero when either position is within
+/// 5 cm of the camera's plane or dt_s is not positive. Both sensing modes blur tags by it.
+double image_blur_px(const CameraConfig& cam, const Vec3& p_cam_now, const Vec3& p_cam_before,
+                     double dt_s, double exposure_s, double* angle_rad = nullptr);
 
 /// A tag in the scene.
 struct SceneTag {
@@ -123,6 +135,10 @@ class GeometricCameras {
   Visibility visibility(int camera, const SceneSnapshot& scene, int tag_index) const;
 
   const CameraSensingParameters& params() const { return params_; }
+
+  /// The probability that a visible tag blurred over `blur_cells` bit cells is decoded
+  /// (1 up to blur_fail_start_cells, falling linearly to 0 at blur_fail_full_cells).
+  double blur_detection_rate(double blur_cells) const;
 
  private:
   Visibility check(int camera, const SceneSnapshot& scene, int tag_index,

@@ -21,6 +21,10 @@ struct RenderTag {
   Pose3 X_world_tag = Pose3::Identity();
   int id = 0;
   double size_m = 0.04;
+  // The tag's own motion blur: how far its image moves during the exposure (its motion and
+  // the camera's), px of the camera image, and in which direction (0: along +u).
+  double blur_px = 0.0;
+  double blur_angle_rad = 0.0;
 };
 
 /// An opaque cylinder (a calf or a trouser leg): two points on its axis and its radius.
@@ -32,13 +36,16 @@ struct RenderCylinder {
 };
 
 struct RenderSettings {
-  double lighting_gain = 1.0;          // multiplies the whole scene's brightness
-  double noise_sigma = 2.0;            // additive Gaussian noise, grey levels
-  double motion_blur_px = 0.0;         // length of the linear motion-blur kernel (0: none)
-  double motion_blur_angle_rad = 0.0;  // its direction in the image (0: along +u)
-  int clutter_shapes = 40;             // random background rectangles and ellipses
-  std::uint8_t tag_black = 30;         // grey level of the tag's black cells (before lighting)
-  std::uint8_t tag_white = 225;        // grey level of its white cells
+  double lighting_gain = 1.0;  // multiplies the whole scene's brightness
+  double noise_sigma = 2.0;    // additive Gaussian noise, grey levels
+  // Motion blur of the static background (the camera's own motion): length of its linear
+  // kernel, px (0: none), and its direction in the image (0: along +u). Tags carry their own
+  // blur (RenderTag::blur_px); calves and trousers are drawn sharp.
+  double motion_blur_px = 0.0;
+  double motion_blur_angle_rad = 0.0;
+  int clutter_shapes = 40;       // random background rectangles and ellipses
+  std::uint8_t tag_black = 30;   // grey level of the tag's black cells (before lighting)
+  std::uint8_t tag_white = 225;  // grey level of its white cells
 };
 
 /// Caches each tag's texture on first use: one Renderer per thread (e.g. one per camera).
