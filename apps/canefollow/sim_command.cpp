@@ -59,23 +59,24 @@ Config load_config_with_method(const std::string& path, const std::string& metho
 
 int run_figures(const std::filesystem::path& dir, bool quiet) {
   const std::filesystem::path script = tools_dir() / "plot_trial.py";
-  const std::string cmd =
-      fmt::format("/usr/bin/python3 '{}' '{}'{}", script.string(), dir.string(),
-                  quiet ? " 2>/dev/null" : "");
+  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}'{}", script.string(), dir.string(),
+                                      quiet ? " 2>/dev/null" : "");
   return std::system(cmd.c_str());
 }
 
 void add_sim_command(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<SimCliOptions>();
   CLI::App* sim = app.add_subcommand(
-      "sim", "Closed-loop simulated trial: person, four cameras, perception, fusion, control, "
-             "simulated base; prints a table of results and writes an output folder");
+      "sim",
+      "Closed-loop simulated trial: person, four cameras, perception, fusion, control, "
+      "simulated base; prints a table of results and writes an output folder");
   sim->add_option("--config", opts->config_path, "Robot configuration (YAML); defaults built in")
       ->check(CLI::ExistingFile);
-  sim->add_option("--scenario", opts->trial.scenario,
-                  "Scenario name (paper-path, straight, speed-sweep, stop-and-go, sharp-turn, "
-                  "tags-vanish, person-stops, handle-push, bench-velocity, bench-tag, "
-                  "bench-detect) or a scenario YAML file")
+  sim->add_option(
+         "--scenario", opts->trial.scenario,
+         "Scenario name (paper-path, straight, walk, speed-sweep, stop-and-go, sharp-turn, "
+         "tags-vanish, person-stops, handle-push, bench-velocity, bench-tag, "
+         "bench-detect) or a scenario YAML file")
       ->capture_default_str();
   sim->add_option("--subject", opts->trial.subject, "Subject of the paper's Table I")
       ->check(CLI::IsMember({"P1", "P2", "P3", "P4", "P5", "P6"}))
@@ -97,8 +98,7 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   sim->add_flag("--json", opts->json, "Print the summary JSON on stdout instead of the table");
   sim->add_flag("--quiet", opts->trial.quiet, "No progress on stderr");
   sim->add_flag("--no-figures", opts->no_figures, "Skip the PNG figures");
-  sim->add_flag("--print-config", opts->print_config,
-                "Print the full configuration and exit");
+  sim->add_flag("--print-config", opts->print_config, "Print the full configuration and exit");
   sim->callback([opts, &exit_code]() {
     const Config cfg = load_config_with_method(opts->config_path, opts->method);
     if (opts->print_config) {
@@ -113,8 +113,8 @@ void add_sim_command(CLI::App& app, int& exit_code) {
         opts->config_path.empty() || !file_sets_person_key(opts->config_path, "ankle_below_tag_m");
     t.out_dir = opts->out.empty()
                     ? new_run_dir(std::filesystem::path("runs"),
-                                    fmt::format("{}-{}-{}-{}", t.scenario, t.subject, t.ground,
-                                                cfg.method == Method::kPaper ? "paper" : "improved"))
+                                  fmt::format("{}-{}-{}-{}", t.scenario, t.subject, t.ground,
+                                              cfg.method == Method::kPaper ? "paper" : "improved"))
                     : std::filesystem::path(opts->out);
     t.figures = !opts->no_figures;
     const TrialResult r = run_trial(cfg, t);
@@ -125,9 +125,11 @@ void add_sim_command(CLI::App& app, int& exit_code) {
     }
     if (t.figures) {
       if (run_figures(t.out_dir, t.quiet) != 0)
-        fmt::print(stderr, "canefollow: warning: the figures could not be made (python3-matplotlib?)\n");
+        fmt::print(stderr,
+                   "canefollow: warning: the figures could not be made (python3-matplotlib?)\n");
     }
-    if (!opts->json) fmt::print("\n  output folder: {}\n", std::filesystem::absolute(t.out_dir).string());
+    if (!opts->json)
+      fmt::print("\n  output folder: {}\n", std::filesystem::absolute(t.out_dir).string());
     exit_code = r.interrupted ? 130 : 0;
   });
 }

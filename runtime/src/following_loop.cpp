@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "canefollow/perception/pose.hpp"
+#include "canefollow/runtime/tick_aligner.hpp"
 
 namespace canefollow {
 
@@ -38,8 +39,8 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   poses_.clear();
   for (const TagDetection& d : detections_) {
     if (d.camera < 0 || d.camera >= static_cast<int>(cfg_.cameras.size())) continue;
-    poses_.push_back(solve_tag_pose(d, cfg_.cameras[static_cast<std::size_t>(d.camera)],
-                                    cfg_.tags.size_m));
+    poses_.push_back(
+        solve_tag_pose(d, cfg_.cameras[static_cast<std::size_t>(d.camera)], cfg_.tags.size_m));
   }
 
   // Fusion runs at the capture time of the frames (the estimator's timestamps are those of
@@ -133,8 +134,10 @@ long run_following(Clock& clock, CameraSource& cameras, BaseBackend& base, Follo
   frames.reserve(8);
   long ticks = 0;
   const double t0_s = clock.now_s();
+  TickAligner aligner(dt_s);
+  double phase_s = 0.0;  // added to the tick schedule by the aligner
   for (;;) {
-    const double t_s = t0_s + static_cast<double>(ticks) * dt_s;
+    const double t_s = t0_s + static_cast<double>(ticks) * dt_s + phase_s;
     if (limits.duration_s > 0.0 && t_s - t0_s > limits.duration_s + 1e-9) break;
     if (limits.stop_flag != nullptr && *limits.stop_flag != 0) break;
     clock.sleep_until(t_s);
@@ -142,6 +145,7 @@ long run_following(Clock& clock, CameraSource& cameras, BaseBackend& base, Follo
     const BaseStatus status = base.read(t_s);
     const bool estop = limits.estop_flag != nullptr && *limits.estop_flag;
     const TickRecord& record = loop.tick(t_s, frames, status, estop);
+    if (loop.config().align_ticks_to_frames) phase_s += aligner.observe(frames);
     if (limits.hold_still) {
       WheelCommand hold;
       hold.timeout_ms = record.wheel_command.timeout_ms;

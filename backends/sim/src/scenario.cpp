@@ -399,10 +399,10 @@ double Scenario::bench_duration_s() const {
 }
 
 const std::vector<std::string>& builtin_scenario_names() {
-  static const std::vector<std::string> names = {"paper-path",   "straight",    "speed-sweep",
-                                                 "stop-and-go",  "sharp-turn",  "tags-vanish",
-                                                 "person-stops", "handle-push", "bench-velocity",
-                                                 "bench-tag",    "bench-tag-y", "bench-detect"};
+  static const std::vector<std::string> names = {
+      "paper-path", "straight",    "walk",         "speed-sweep", "stop-and-go",
+      "sharp-turn", "tags-vanish", "person-stops", "handle-push", "bench-velocity",
+      "bench-tag",  "bench-tag-y", "bench-detect"};
   return names;
 }
 

@@ -704,6 +704,10 @@ Table<Config> make_root_table() {
                "the whole pipeline's method: paper (as published) or improved (the "
                "project's); the finer `auto` switches follow it"),
       CF_PARAM(rate_hz, positive(), "control and camera rate (paper: 120), Hz"),
+      CF_PARAM(align_ticks_to_frames, any_value(),
+               "shift the loop's tick phase (by 0.3 periods, at most once a second) while a "
+               "free-running camera's frames arrive on the tick, none on one tick and two on "
+               "the next"),
       CF_PARAM(side, any_value(),
                "which side of the user the robot walks on; left mirrors y of the target and "
                "of the detection region"),
@@ -789,8 +793,7 @@ Table<Config> make_root_table() {
                "tracker: from this speed on the heading is the walking direction, m/s"),
       CF_PARAM(fusion.tracker.stand_window_s, positive(),
                "tracker: the person stands when every fix of this window is near the newest, s"),
-      CF_PARAM(fusion.tracker.stand_distance_m, positive(),
-               "tracker: ... within this distance, m"),
+      CF_PARAM(fusion.tracker.stand_distance_m, positive(), "tracker: ... within this distance, m"),
       CF_PARAM(fusion.tracker.stand_tau_s, positive(),
                "tracker: when standing, the estimate settles on the fixes with this time "
                "constant, s"),
@@ -845,7 +848,8 @@ Table<Config> make_root_table() {
                "predict the person to when the command takes effect (auto: improved)"),
       CF_PARAM(control.turn_coupling, any_value(),
                "account for the shift that turning puts on the person (auto: improved)"),
-      CF_PARAM(control.latency_s, non_negative(), "latency compensation: command to wheel response, s"),
+      CF_PARAM(control.latency_s, non_negative(),
+               "latency compensation: command to wheel response, s"),
       CF_PARAM(limits.max_speed_mps, positive(), "cap on |(vx, vy)|, m/s"),
       CF_PARAM(limits.max_wz_radps, positive(), "cap on |wz|, rad/s"),
       CF_PARAM(limits.max_accel_mps2, positive(), "cap on the linear acceleration, m/s^2"),

@@ -440,7 +440,8 @@ TEST(ConfigErrors, UnknownKeyAtAnyLevelNamesTheKnownOnes) {
   EXPECT_EQ(error_of("filter: {cutof_hz: 6}"),
             "config: unknown key 'filter.cutof_hz' (known: order, cutoff_hz)");
   EXPECT_EQ(error_of("rate: 120"),
-            "config: unknown key 'rate' (known: method, rate_hz, side, cameras, tags, detector, "
+            "config: unknown key 'rate' (known: method, rate_hz, align_ticks_to_frames, side, "
+            "cameras, tags, detector, "
             "attachment, person, detection_region, fusion, filter, control, limits, base, "
             "safety)");
   EXPECT_EQ(error_of("fusion: {kf: {gate: 3}}"),
@@ -490,8 +491,8 @@ TEST(ConfigErrors, WrongTypeNamesWhatIsExpected) {
   EXPECT_EQ(error_of("cameras: {name: x}"), "config: cameras must be a list of cameras, got a map");
   EXPECT_EQ(error_of("cameras: [cam0]"),
             "config: cameras[0] must be a map of camera keys, got 'cam0'");
-  EXPECT_THAT(error_of("- 1\n- 2\n"),
-              StartsWith("config: the top level must be a map (keys: method, rate_hz, side"));
+  EXPECT_THAT(error_of("- 1\n- 2\n"), StartsWith("config: the top level must be a map (keys: "
+                                                 "method, rate_hz, align_ticks_to_frames, side"));
 }
 
 TEST(ConfigErrors, UnknownEnumValueListsTheAllowedOnes) {

@@ -34,14 +34,14 @@ struct CameraConfig {
   Vec3 xyz_m = Vec3::Zero();           // X_body_cam translation
   Vec3 rpy_deg = Vec3::Zero();         // X_body_cam rotation, R = Rz(yaw) Ry(pitch) Rx(roll)
   Pose3 X_body_cam() const {
-    return pose_from_xyz_rpy(xyz_m, Vec3(deg_to_rad(rpy_deg.x()), deg_to_rad(rpy_deg.y()),
-                                         deg_to_rad(rpy_deg.z())));
+    return pose_from_xyz_rpy(
+        xyz_m, Vec3(deg_to_rad(rpy_deg.x()), deg_to_rad(rpy_deg.y()), deg_to_rad(rpy_deg.z())));
   }
 };
 
 struct TagsConfig {
   std::string family = "tag36h11";
-  double size_m = 0.040;  // edge of the black square (the AprilTag library's `tagsize`)
+  double size_m = 0.040;             // edge of the black square (the AprilTag library's `tagsize`)
   std::vector<int> left_ids{0, 1};   // t0, t1 on the left calf (eq. 3, eq. 4)
   std::vector<int> right_ids{2, 3};  // t2, t3 on the right calf
 };
@@ -52,11 +52,11 @@ struct DetectorConfig {
   // same detection rate and estimate (6 s walk: 57/85 % of ticks per leg and 5.2 cm vs
   // 62/84 % and 5.2 cm), which four cameras at 120 Hz need. `canefollow detect` defaults to 1.
   double decimate = 2.0;
-  double blur_sigma = 0.0;     // apriltag quad_sigma
-  int threads = 1;             // apriltag nthreads
-  bool refine_edges = true;    // apriltag refine_edges
-  double sharpening = 0.25;    // apriltag decode_sharpening
-  int max_hamming = 1;         // detections with more corrected bits are dropped
+  double blur_sigma = 0.0;   // apriltag quad_sigma
+  int threads = 1;           // apriltag nthreads
+  bool refine_edges = true;  // apriltag refine_edges
+  double sharpening = 0.25;  // apriltag decode_sharpening
+  int max_hamming = 1;       // detections with more corrected bits are dropped
   double min_decision_margin = 20.0;
 };
 
@@ -87,16 +87,16 @@ struct DetectionRegionConfig {
 };
 
 struct KalmanConfig {
-  double accel_noise_mps2 = 4.0;          // white-acceleration process noise (x, y)
-  double yaw_accel_noise_radps2 = 25.0;   // for theta
-  double meas_noise_m = 0.004;            // per-axis position noise of one leg fix
-  double meas_noise_deg = 3.0;            // heading noise of one leg fix
-  double gate_chi2 = 16.27;               // chi-square (3 dof, p = 0.001) innovation gate
-  double max_predict_s = 0.4;             // beyond this a leg is held, not extrapolated
+  double accel_noise_mps2 = 4.0;         // white-acceleration process noise (x, y)
+  double yaw_accel_noise_radps2 = 25.0;  // for theta
+  double meas_noise_m = 0.004;           // per-axis position noise of one leg fix
+  double meas_noise_deg = 3.0;           // heading noise of one leg fix
+  double gate_chi2 = 16.27;              // chi-square (3 dof, p = 0.001) innovation gate
+  double max_predict_s = 0.4;            // beyond this a leg is held, not extrapolated
   // Without fixes the predicted velocity decays with this time constant (0: constant
   // velocity): an unseen swinging foot is about to land, a planted one stays.
   double coast_tau_s = 0.06;
-  int reinit_after_gated = 6;             // this many gated fixes in a row restart the track
+  int reinit_after_gated = 6;  // this many gated fixes in a row restart the track
 };
 
 /// The improved method's person tracker (fusion.odom_tracker): a constant-velocity Kalman
@@ -107,13 +107,13 @@ struct TrackerConfig {
   // step (about 1.6 Hz at 1 m/s): the tracker treats that swing as measurement noise and
   // follows the body's smooth walk (speed changes of a fraction of a m/s^2). Chosen by the
   // offline sweep in docs/improved-method.md: 0.12 m/s^2 and 0.18 m.
-  double accel_noise_mps2 = 0.12;  // white-acceleration process noise
-  double meas_noise_m = 0.18;      // per-axis noise of one P_hc fix about the body's path
-  double gate_m = 0.6;             // a fix further than this from the prediction is rejected
-  int reinit_after_gated = 12;     // this many rejected fixes in a row restart the track
+  double accel_noise_mps2 = 0.12;       // white-acceleration process noise
+  double meas_noise_m = 0.18;           // per-axis noise of one P_hc fix about the body's path
+  double gate_m = 0.6;                  // a fix further than this from the prediction is rejected
+  int reinit_after_gated = 12;          // this many rejected fixes in a row restart the track
   double heading_min_speed_mps = 0.25;  // below this the heading blends to the calf yaw
   double heading_full_speed_mps = 0.5;  // from this speed on the heading is the walking direction
-  double yaw_tau_s = 0.4;          // time constant of the calf-yaw low-pass used when slow
+  double yaw_tau_s = 0.4;               // time constant of the calf-yaw low-pass used when slow
   // Standing: when every fix of the last stand_window_s lies within stand_distance_m of the
   // newest, the person stands; the smooth walking model would coast on, so the tracker then
   // settles on the fixes within stand_tau_s (a step's swing moves the midpoint 0.1-0.3 m in
@@ -131,36 +131,38 @@ struct TrackerConfig {
 };
 
 struct FusionConfig {
-  double delta1_ms = 100.0;          // eq. 10, delta1: the user has stopped
-  double delta2_ms = 60.0;           // eq. 10, delta2: recent enough to extrapolate
-  double standing_width_m = 0.20;    // eq. 10, d
-  Switch joint_solve = Switch::kAuto;     // one pose solve per leg over all corners and cameras
-  Switch circular_mean = Switch::kAuto;   // circular instead of arithmetic angle means
-  Switch reject_flip = Switch::kAuto;     // reject the wrong one of the two IPPE solutions
-  Switch kalman = Switch::kAuto;          // per-leg constant-velocity Kalman filter
-  Switch odom_tracker = Switch::kAuto;    // person tracker in the odom frame (wheel odometry)
+  double delta1_ms = 100.0;              // eq. 10, delta1: the user has stopped
+  double delta2_ms = 60.0;               // eq. 10, delta2: recent enough to extrapolate
+  double standing_width_m = 0.20;        // eq. 10, d
+  Switch joint_solve = Switch::kAuto;    // one pose solve per leg over all corners and cameras
+  Switch circular_mean = Switch::kAuto;  // circular instead of arithmetic angle means
+  Switch reject_flip = Switch::kAuto;    // reject the wrong one of the two IPPE solutions
+  Switch kalman = Switch::kAuto;         // per-leg constant-velocity Kalman filter
+  Switch odom_tracker = Switch::kAuto;   // person tracker in the odom frame (wheel odometry)
   Switch heading_from_walking = Switch::kAuto;  // heading from the walking direction
   Switch track_ankles = Switch::kAuto;
-  Switch legs_in_odom = Switch::kAuto;  // leg Kalman filters in the odom frame (needs odom_tracker)  // the tracker follows the ankles' midpoint, not the calves'
+  Switch legs_in_odom =
+      Switch::kAuto;  // leg Kalman filters in the odom frame (needs odom_tracker)  // the tracker
+                      // follows the ankles' midpoint, not the calves'
   TrackerConfig tracker;
-  bool single_leg = false;  // bench Test 2: P_hc is the left leg's state alone (one tag on a
-                            // fixture, no second leg), instead of eq. 11's midpoint
-  double max_leg_tilt_deg = 50.0;         // reject_flip: a pose tilting the calf more is wrong
+  bool single_leg = false;         // bench Test 2: P_hc is the left leg's state alone (one tag on a
+                                   // fixture, no second leg), instead of eq. 11's midpoint
+  double max_leg_tilt_deg = 50.0;  // reject_flip: a pose tilting the calf more is wrong
   KalmanConfig kf;
 };
 
 struct FilterConfig {
-  int order = 2;            // Butterworth order
-  double cutoff_hz = 6.0;   // must be below rate_hz / 2 (the paper's 100 Hz at 120 Hz is not)
+  int order = 2;           // Butterworth order
+  double cutoff_hz = 6.0;  // must be below rate_hz / 2 (the paper's 100 Hz at 120 Hz is not)
 };
 
 struct PidAxisConfig {
   double kp = 0.0;
   double ki = 0.0;
   double kd = 0.0;
-  double d_cutoff_hz = 10.0;   // first-order filter on the derivative
-  double i_limit = 0.0;        // |integral contribution| cap (anti-windup), in output units
-  double out_limit = 0.0;      // |output| cap, in output units
+  double d_cutoff_hz = 10.0;  // first-order filter on the derivative
+  double i_limit = 0.0;       // |integral contribution| cap (anti-windup), in output units
+  double out_limit = 0.0;     // |output| cap, in output units
 };
 
 struct TargetConfig {
@@ -189,13 +191,13 @@ struct ControlConfig {
 };
 
 struct LimitsConfig {
-  double max_speed_mps = 2.0;      // |(vx, vy)|
+  double max_speed_mps = 2.0;  // |(vx, vy)|
   double max_wz_radps = 2.5;
   double max_accel_mps2 = 4.0;
   double max_alpha_radps2 = 10.0;
   double max_jerk_mps3 = 60.0;
   double max_angular_jerk_radps3 = 150.0;
-  double stop_decel_mps2 = 1.5;    // controlled stop (person lost, person stopped)
+  double stop_decel_mps2 = 1.5;  // controlled stop (person lost, person stopped)
 };
 
 struct SerialConfig {
@@ -204,25 +206,28 @@ struct SerialConfig {
 };
 
 struct BaseConfig {
-  double wheel_radius_m = 0.076;   // 152 mm Mecanum wheels
-  double a_plus_b_m = 0.40;        // half wheelbase + half track, eq. 12
-  double max_wheel_radps = 48.0;   // M3508 at 19.2:1: 482 rpm no-load at the output
-  int command_timeout_ms = 100;    // WHEEL_CMD timeout_ms (protocol.md)
+  double wheel_radius_m = 0.076;  // 152 mm Mecanum wheels
+  double a_plus_b_m = 0.40;       // half wheelbase + half track, eq. 12
+  double max_wheel_radps = 48.0;  // M3508 at 19.2:1: 482 rpm no-load at the output
+  int command_timeout_ms = 100;   // WHEEL_CMD timeout_ms (protocol.md)
   SerialConfig serial;
 };
 
 struct SafetyConfig {
-  double lost_timeout_s = 0.5;          // no leg detected this long: controlled stop
-  double reacquire_s = 0.5;             // both legs seen this long before following again
-  double reacquire_max_gap_s = 0.1;     // longest detection gap that does not break the reacquire run
-  double handle_force_limit_n = 120.0;  // handle load (3-axis magnitude) that brakes and holds
-  double handle_force_release_n = 60.0; // the load must fall below this to release
-  double link_timeout_s = 0.1;          // STATUS silence that counts as a lost link
+  double lost_timeout_s = 0.5;       // no leg detected this long: controlled stop
+  double reacquire_s = 0.5;          // both legs seen this long before following again
+  double reacquire_max_gap_s = 0.1;  // longest detection gap that does not break the reacquire run
+  double handle_force_limit_n = 120.0;   // handle load (3-axis magnitude) that brakes and holds
+  double handle_force_release_n = 60.0;  // the load must fall below this to release
+  double link_timeout_s = 0.1;           // STATUS silence that counts as a lost link
 };
 
 struct Config {
   Method method = Method::kImproved;
   double rate_hz = 120.0;
+  // Shift the loop's tick phase when a camera's frames arrive on the tick (none on one tick,
+  // two on the next): runtime/tick_aligner.hpp.
+  bool align_ticks_to_frames = true;
   Side side = Side::kRight;
   std::vector<CameraConfig> cameras;  // filled by default_config()
   TagsConfig tags;
