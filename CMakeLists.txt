@@ -91,3 +91,11 @@ endif()
 add_test(NAME analyze_experiment_py
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/test_analyze_experiment.py)
 set_tests_properties(analyze_experiment_py PROPERTIES LABELS python TIMEOUT 300)
+
+# One .clang-format for all C++ sources (scripts/check-format.sh; needs clang-format).
+find_program(CANEFOLLOW_CLANG_FORMAT clang-format)
+if(CANEFOLLOW_CLANG_FORMAT)
+  add_test(NAME format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+  set_tests_properties(format PROPERTIES LABELS format ENVIRONMENT
+                                         "CLANG_FORMAT=${CANEFOLLOW_CLANG_FORMAT}")
+endif()

@@ -3,7 +3,7 @@
 # Run as root. Idempotent: does nothing when everything is already installed.
 set -euo pipefail
 packages=(
-  build-essential cmake ninja-build pkg-config
+  build-essential cmake ninja-build pkg-config clang-format
   libapriltag-dev libeigen3-dev libopencv-dev libyaml-cpp-dev libcli11-dev
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-scipy python3-statsmodels

@@ -14,5 +14,5 @@ ctest --preset release -j "$jobs"
 if [ "${CANEFOLLOW_SKIP_SANITIZERS:-0}" != "1" ]; then
   cmake --preset debug >/dev/null
   cmake --build --preset debug -j "$jobs"
-  ctest --preset debug -j "$jobs" -LE "slow|e2e|python"
+  ctest --preset debug -j "$jobs" -LE "slow|e2e|python|format"
 fi

@@ -2,11 +2,10 @@
 // The subcommands of `canefollow` (spec/interfaces.md). Each add_*_command registers its
 // options and a callback that runs the command and sets `exit_code`.
 #include <CLI/CLI.hpp>
-
 #include <csignal>
 #include <filesystem>
-#include <string>
 #include <stdexcept>
+#include <string>
 
 namespace canefollow {
 

@@ -89,7 +89,8 @@ std::vector<Job> plan(const ExperimentOptions& o) {
   if (o.name == "exp1") {
     for (const auto& s : sim::paper_subjects())
       for (const char* g : {"asphalt", "brick"})
-        for (int k = 1; k <= o.trials; ++k) add("paper-path", s.name, g, static_cast<std::uint64_t>(k), k, 0.0);
+        for (int k = 1; k <= o.trials; ++k)
+          add("paper-path", s.name, g, static_cast<std::uint64_t>(k), k, 0.0);
   } else if (o.name == "exp2") {
     for (const auto& s : sim::paper_subjects()) {
       if (!s.has_exp2) continue;
@@ -102,7 +103,8 @@ std::vector<Job> plan(const ExperimentOptions& o) {
   } else if (o.name == "test2") {
     add("bench-tag", "P1", "asphalt", 1, 1, 0.0);
   } else if (o.name == "test3") {
-    for (int k = 1; k <= 5; ++k) add("bench-detect", "P1", "asphalt", static_cast<std::uint64_t>(k), k, 0.0);
+    for (int k = 1; k <= 5; ++k)
+      add("bench-detect", "P1", "asphalt", static_cast<std::uint64_t>(k), k, 0.0);
   } else {
     throw UsageError(fmt::format(
         "experiment: '{}' is not an experiment; allowed: exp1, exp2, test1, test2, test3", o.name));
@@ -119,12 +121,14 @@ void write_results_csv(const std::filesystem::path& path, const std::vector<Job>
     if (!j.error.empty()) continue;
     const TrialResult& r = j.result;
     auto row = [&](const std::string& seg, const char* kind, const ErrorStats& s) {
-      out << fmt::format("{},{},{},{},{},{},{:.4f},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{},{:.4g}\n",
-                         j.trial_index, r.method, r.scenario, r.subject, r.ground, r.seed,
-                         j.trial.speed_mps > 0 ? j.trial.speed_mps : r.mean_speed_mps, seg, kind,
-                         s.samples, s.x_mean_abs_m, s.y_mean_abs_m, s.theta_mean_abs_deg,
-                         s.xy_mean_m, s.x_rms_m, s.y_rms_m, s.theta_rms_deg, r.mean_speed_mps,
-                         r.left_leg_rate, r.right_leg_rate, r.events.size(), r.realtime_factor);
+      out << fmt::format(
+          "{},{},{},{},{},{},{:.4f},{},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:."
+          "6g},{:.6g},{:.6g},{},{:.4g}\n",
+          j.trial_index, r.method, r.scenario, r.subject, r.ground, r.seed,
+          j.trial.speed_mps > 0 ? j.trial.speed_mps : r.mean_speed_mps, seg, kind, s.samples,
+          s.x_mean_abs_m, s.y_mean_abs_m, s.theta_mean_abs_deg, s.xy_mean_m, s.x_rms_m, s.y_rms_m,
+          s.theta_rms_deg, r.mean_speed_mps, r.left_leg_rate, r.right_leg_rate, r.events.size(),
+          r.realtime_factor);
     };
     auto triple = [&](const std::string& seg, const ErrorTriple& e) {
       row(seg, "tracking", e.tracking);
@@ -151,11 +155,13 @@ void write_results_csv(const std::filesystem::path& path, const std::vector<Job>
 
 void add_experiment_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ExperimentOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "experiment", "The paper's tests and experiments as batches of simulated trials (exp1, "
-                    "exp2, test1, test2, test3), both methods, with statistics");
+  CLI::App* cmd =
+      app.add_subcommand("experiment",
+                         "The paper's tests and experiments as batches of simulated trials (exp1, "
+                         "exp2, test1, test2, test3), both methods, with statistics");
   cmd->add_option("name", o->name, "exp1 | exp2 | test1 | test2 | test3")->required();
-  cmd->add_option("--config", o->config_path, "Robot configuration (YAML)")->check(CLI::ExistingFile);
+  cmd->add_option("--config", o->config_path, "Robot configuration (YAML)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--methods", o->methods, "Comma-separated methods")->capture_default_str();
   cmd->add_option("--sensing", o->sensing, "geometric | image")
       ->check(CLI::IsMember({"geometric", "image"}))
@@ -163,7 +169,8 @@ void add_experiment_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--trials", o->trials, "Trials per subject and ground (exp1)")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  cmd->add_option("--duration", o->duration_s, "Cut every trial short (s)")->check(CLI::PositiveNumber);
+  cmd->add_option("--duration", o->duration_s, "Cut every trial short (s)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--jobs", o->jobs, "Trials run at once (default: the number of cores)")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--out", o->out, "Output folder (default: a new folder under runs/)");
@@ -174,8 +181,8 @@ void add_experiment_command(CLI::App& app, int& exit_code) {
     std::vector<Job> jobs = plan(*o);
     const Config paper = load_config_with_method(o->config_path, "paper");
     const Config improved = load_config_with_method(o->config_path, "improved");
-    const std::filesystem::path dir =
-        o->out.empty() ? new_run_dir("runs", "experiment-" + o->name) : std::filesystem::path(o->out);
+    const std::filesystem::path dir = o->out.empty() ? new_run_dir("runs", "experiment-" + o->name)
+                                                     : std::filesystem::path(o->out);
     std::filesystem::create_directories(dir);
     if (o->keep_logs) {
       for (Job& j : jobs)
@@ -201,7 +208,9 @@ void add_experiment_command(CLI::App& app, int& exit_code) {
         if (!o->quiet) {
           std::lock_guard<std::mutex> lock(print_mutex);
           if (j.error.empty()) {
-            fmt::print(stderr, "  [{}/{}] {} {} {} trial {} {}: tracking |xy| {:.1f} mm, self x {:.1f} y {:.1f} mm theta {:.1f} deg ({:.0f}x real time)\n",
+            fmt::print(stderr,
+                       "  [{}/{}] {} {} {} trial {} {}: tracking |xy| {:.1f} mm, self x {:.1f} y "
+                       "{:.1f} mm theta {:.1f} deg ({:.0f}x real time)\n",
                        k, jobs.size(), j.trial.scenario, j.trial.subject, j.trial.ground,
                        j.trial_index, j.method, 1000 * j.result.overall.tracking.xy_mean_m,
                        1000 * j.result.overall.tracking_self.x_mean_abs_m,

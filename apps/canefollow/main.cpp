@@ -6,9 +6,9 @@
 //   replay      perception and fusion again over a recorded trial
 // Exit status: 0 done; 2 bad input (one line naming the option or key, the value and what is
 // allowed); 1 a failure while running; 130 after Ctrl-C.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <csignal>
 #include <exception>
 
@@ -19,7 +19,9 @@
 
 namespace {
 
-void on_signal(int) { canefollow::g_stop_requested = 1; }
+void on_signal(int) {
+  canefollow::g_stop_requested = 1;
+}
 
 }  // namespace
 

@@ -68,7 +68,8 @@ struct ReplayOptions {
 
 int run_replay(const ReplayOptions& o) {
   const std::filesystem::path dir(o.dir);
-  const std::string cfg_path = o.config_path.empty() ? (dir / "config.yaml").string() : o.config_path;
+  const std::string cfg_path =
+      o.config_path.empty() ? (dir / "config.yaml").string() : o.config_path;
   if (!std::filesystem::exists(cfg_path))
     throw UsageError(fmt::format("replay: {} not found (give --config)", cfg_path));
   const Config cfg = load_config_with_method(cfg_path, o.method);
@@ -88,7 +89,8 @@ int run_replay(const ReplayOptions& o) {
 
   const int l_t = log.col("t_s", "log.csv");
   std::array<int, 4> l_w{};
-  for (int i = 0; i < 4; ++i) l_w[static_cast<std::size_t>(i)] = log.col(fmt::format("meas_w{}_radps", i + 1), "log.csv");
+  for (int i = 0; i < 4; ++i)
+    l_w[static_cast<std::size_t>(i)] = log.col(fmt::format("meas_w{}_radps", i + 1), "log.csv");
   const int l_tx = log.col("true_phc_x_m", "log.csv"), l_ty = log.col("true_phc_y_m", "log.csv"),
             l_tth = log.col("true_phc_theta_rad", "log.csv");
   const int l_bx = log.col("true_body_x_m", "log.csv"), l_by = log.col("true_body_y_m", "log.csv"),
@@ -96,7 +98,8 @@ int run_replay(const ReplayOptions& o) {
 
   FollowingLoop loop(cfg);
   std::vector<CameraFrame> frames(cfg.cameras.size());
-  const std::filesystem::path out = o.out.empty() ? dir / "replay.csv" : std::filesystem::path(o.out);
+  const std::filesystem::path out =
+      o.out.empty() ? dir / "replay.csv" : std::filesystem::path(o.out);
   std::ofstream csv(out);
   csv << "t_s,raw_left_x_m,raw_left_y_m,raw_left_theta_rad,raw_right_x_m,raw_right_y_m,"
          "raw_right_theta_rad,raw_phc_x_m,raw_phc_y_m,raw_phc_theta_rad,est_phc_x_m,est_phc_y_m,"
@@ -125,9 +128,11 @@ int run_replay(const ReplayOptions& o) {
         for (std::size_t k = 0; k < 4; ++k)
           td.corners_px[k] = Vec2(num((*d)[static_cast<std::size_t>(c_c0) + 2 * k]),
                                   num((*d)[static_cast<std::size_t>(c_c0) + 2 * k + 1]));
-        td.center_px = 0.25 * (td.corners_px[0] + td.corners_px[1] + td.corners_px[2] + td.corners_px[3]);
+        td.center_px =
+            0.25 * (td.corners_px[0] + td.corners_px[1] + td.corners_px[2] + td.corners_px[3]);
         frames[static_cast<std::size_t>(cam)].detections.push_back(td);
-        frames[static_cast<std::size_t>(cam)].t_capture_s = num((*d)[static_cast<std::size_t>(c_t)]);
+        frames[static_cast<std::size_t>(cam)].t_capture_s =
+            num((*d)[static_cast<std::size_t>(c_t)]);
       }
     }
     std::vector<CameraFrame> present;
@@ -144,13 +149,17 @@ int run_replay(const ReplayOptions& o) {
     const FusionOutput& fu = *rec.fusion;
     const auto& L = fu.leg(Leg::kLeft);
     const auto& R = fu.leg(Leg::kRight);
-    csv << fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{},{},{},{}\n",
-                       t_s, L.z.x, L.z.y, L.z.theta, R.z.x, R.z.y, R.z.theta, fu.P_hc_raw.x,
-                       fu.P_hc_raw.y, fu.P_hc_raw.theta, rec.est_phc.x, rec.est_phc.y,
-                       rec.est_phc.theta, L.n_used, R.n_used, to_string(L.source), to_string(R.source));
-    const Pose2 true_phc{num(row[static_cast<std::size_t>(l_tx)]), num(row[static_cast<std::size_t>(l_ty)]),
+    csv << fmt::format(
+        "{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}"
+        ",{},{},{},{}\n",
+        t_s, L.z.x, L.z.y, L.z.theta, R.z.x, R.z.y, R.z.theta, fu.P_hc_raw.x, fu.P_hc_raw.y,
+        fu.P_hc_raw.theta, rec.est_phc.x, rec.est_phc.y, rec.est_phc.theta, L.n_used, R.n_used,
+        to_string(L.source), to_string(R.source));
+    const Pose2 true_phc{num(row[static_cast<std::size_t>(l_tx)]),
+                         num(row[static_cast<std::size_t>(l_ty)]),
                          num(row[static_cast<std::size_t>(l_tth)])};
-    const Pose2 true_body{num(row[static_cast<std::size_t>(l_bx)]), num(row[static_cast<std::size_t>(l_by)]),
+    const Pose2 true_body{num(row[static_cast<std::size_t>(l_bx)]),
+                          num(row[static_cast<std::size_t>(l_by)]),
                           num(row[static_cast<std::size_t>(l_bth)])};
     estimation.add(true_phc.x - fu.P_hc_raw.x, true_phc.y - fu.P_hc_raw.y,
                    wrap_angle(true_phc.theta - fu.P_hc_raw.theta));
@@ -163,10 +172,15 @@ int run_replay(const ReplayOptions& o) {
   const ErrorStats e = estimation.stats();
   const ErrorStats b = est_vs_body.stats();
   if (e.samples > 0) {
-    fmt::print("  raw P_hc vs true point-foot:  x {:.2f} cm, y {:.2f} cm, theta {:.2f} deg, |xy| {:.2f} cm ({} ticks)\n",
-               100 * e.x_mean_abs_m, 100 * e.y_mean_abs_m, e.theta_mean_abs_deg, 100 * e.xy_mean_m, e.samples);
-    fmt::print("  controller's estimate vs true body: x {:.2f} cm, y {:.2f} cm, theta {:.2f} deg, |xy| {:.2f} cm\n",
-               100 * b.x_mean_abs_m, 100 * b.y_mean_abs_m, b.theta_mean_abs_deg, 100 * b.xy_mean_m);
+    fmt::print(
+        "  raw P_hc vs true point-foot:  x {:.2f} cm, y {:.2f} cm, theta {:.2f} deg, |xy| {:.2f} "
+        "cm ({} ticks)\n",
+        100 * e.x_mean_abs_m, 100 * e.y_mean_abs_m, e.theta_mean_abs_deg, 100 * e.xy_mean_m,
+        e.samples);
+    fmt::print(
+        "  controller's estimate vs true body: x {:.2f} cm, y {:.2f} cm, theta {:.2f} deg, |xy| "
+        "{:.2f} cm\n",
+        100 * b.x_mean_abs_m, 100 * b.y_mean_abs_m, b.theta_mean_abs_deg, 100 * b.xy_mean_m);
   } else {
     fmt::print("  (no ground truth in the log: a recording of the real robot)\n");
   }
@@ -178,10 +192,14 @@ int run_replay(const ReplayOptions& o) {
 void add_replay_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ReplayOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "replay", "Runs perception and fusion again over a recorded trial (its detections.csv and "
-                "log.csv), with its configuration or another one");
-  cmd->add_option("DIR", o->dir, "A trial's output folder")->required()->check(CLI::ExistingDirectory);
-  cmd->add_option("--config", o->config_path, "Configuration to replay with (default DIR/config.yaml)")
+      "replay",
+      "Runs perception and fusion again over a recorded trial (its detections.csv and "
+      "log.csv), with its configuration or another one");
+  cmd->add_option("DIR", o->dir, "A trial's output folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--config", o->config_path,
+                  "Configuration to replay with (default DIR/config.yaml)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--method", o->method, "Overrides the configuration's method")
       ->check(CLI::IsMember({"paper", "improved"}));

@@ -3,10 +3,9 @@
 // simulator. Logs to an output folder like a simulated trial (without ground truth).
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
-
-#include <filesystem>
 
 #include "canefollow/backends/serial_base.hpp"
 #include "canefollow/config/config_yaml.hpp"
@@ -28,7 +27,8 @@ class V4l2Cameras final : public CameraSource {
       const std::string dev = i < devices.size() ? devices[i] : fmt::format("/dev/video{}", i);
       auto cap = std::make_unique<cv::VideoCapture>(dev, cv::CAP_V4L2);
       if (!cap->isOpened())
-        throw std::runtime_error(fmt::format("camera {} ({}): cannot open {}", i, cfg.cameras[i].name, dev));
+        throw std::runtime_error(
+            fmt::format("camera {} ({}): cannot open {}", i, cfg.cameras[i].name, dev));
       cap->set(cv::CAP_PROP_FRAME_WIDTH, cfg.cameras[i].width);
       cap->set(cv::CAP_PROP_FRAME_HEIGHT, cfg.cameras[i].height);
       cap->set(cv::CAP_PROP_FPS, cfg.rate_hz);
@@ -107,12 +107,14 @@ void add_run_command(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"paper", "improved"}));
   cmd->add_option("--camera-device", o->devices,
                   "Video devices in the config's camera order (default /dev/video0..3)");
-  cmd->add_option("--duration", o->duration_s, "Stop after this long (s)")->check(CLI::PositiveNumber);
+  cmd->add_option("--duration", o->duration_s, "Stop after this long (s)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--out", o->out, "Output folder (default: a new folder under runs/)");
   cmd->add_flag("--quiet", o->quiet, "No event messages");
   cmd->callback([o, &exit_code]() {
     const Config cfg = load_config_with_method(o->config_path, o->method);
-    const std::filesystem::path dir = o->out.empty() ? new_run_dir("runs", "robot") : std::filesystem::path(o->out);
+    const std::filesystem::path dir =
+        o->out.empty() ? new_run_dir("runs", "robot") : std::filesystem::path(o->out);
     SteadyClock clock;
     V4l2Cameras cameras(cfg, o->devices, clock);
     SerialBase base(cfg);

@@ -30,7 +30,9 @@ namespace {
 
 using Clock_ = std::chrono::steady_clock;
 
-std::array<double, 3> arr(const Pose2& p) { return {p.x, p.y, p.theta}; }
+std::array<double, 3> arr(const Pose2& p) {
+  return {p.x, p.y, p.theta};
+}
 const std::array<double, 3> kNan3{std::nan(""), std::nan(""), std::nan("")};
 
 /// Simulated time: sleeping advances the world and the simulated base to the new time.
@@ -166,7 +168,8 @@ class TrialObserver final : public TickObserver {
       const double dt = rec.t_s - t_prev_;
       if (dt > 0.0) {
         const double a = std::hypot(cmd.cmd_body.vx_mps - prev_cmd_.vx_mps,
-                                    cmd.cmd_body.vy_mps - prev_cmd_.vy_mps) / dt;
+                                    cmd.cmd_body.vy_mps - prev_cmd_.vy_mps) /
+                         dt;
         max_accel_ = std::max(max_accel_, a);
       }
     }
@@ -175,8 +178,8 @@ class TrialObserver final : public TickObserver {
     have_prev_cmd_ = true;
     max_true_speed_ = std::max(max_true_speed_, std::hypot(tr.twist_body.x(), tr.twist_body.y()));
     if (cmd.has_event) {
-      events_.push_back({cmd.event.t_s, to_string(cmd.event.from), to_string(cmd.event.to),
-                         cmd.event.cause});
+      events_.push_back(
+          {cmd.event.t_s, to_string(cmd.event.from), to_string(cmd.event.to), cmd.event.cause});
     }
     last_status_ = rec.status;
 
@@ -196,12 +199,13 @@ class TrialObserver final : public TickObserver {
       r.segments.push_back({segs[i].name, segments_[i].stats()});
     r.estimation = estimation_.stats();
     r.frames = frames_;
-    r.left_leg_rate = frames_ > 0 ? static_cast<double>(left_seen_) / static_cast<double>(frames_) : 0.0;
-    r.right_leg_rate = frames_ > 0 ? static_cast<double>(right_seen_) / static_cast<double>(frames_) : 0.0;
+    r.left_leg_rate =
+        frames_ > 0 ? static_cast<double>(left_seen_) / static_cast<double>(frames_) : 0.0;
+    r.right_leg_rate =
+        frames_ > 0 ? static_cast<double>(right_seen_) / static_cast<double>(frames_) : 0.0;
     r.distance_m = have_first_ ? last_distance_m_ - first_distance_m_ : 0.0;
-    r.mean_speed_mps = have_first_ && t_last_s_ > t_first_s_
-                           ? r.distance_m / (t_last_s_ - t_first_s_)
-                           : 0.0;
+    r.mean_speed_mps =
+        have_first_ && t_last_s_ > t_first_s_ ? r.distance_m / (t_last_s_ - t_first_s_) : 0.0;
     r.max_speed_mps = max_speed_;
     r.max_accel_mps2 = max_accel_;
     r.max_wz_radps = max_wz_;
@@ -302,7 +306,9 @@ sim::Ground parse_ground_option(const std::string& g) {
 }
 
 std::string stats_json(const ErrorStats& s) {
-  auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string("null"); };
+  auto num = [](double v) {
+    return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string("null");
+  };
   return fmt::format(
       "{{\"samples\": {}, \"x_mean_abs_m\": {}, \"y_mean_abs_m\": {}, \"theta_mean_abs_deg\": {}, "
       "\"xy_mean_m\": {}, \"x_rms_m\": {}, \"y_rms_m\": {}, \"theta_rms_deg\": {}}}",
@@ -374,7 +380,8 @@ void run_bench_velocity(const Config& cfg, sim::SimWorld& world, BaseBackend& ba
       t0 += len + sc.bench_pause_s;
     }
     r.max_speed_mps = std::max(r.max_speed_mps, std::hypot(sat.twist.vx_mps, sat.twist.vy_mps));
-    r.max_true_speed_mps = std::max(r.max_true_speed_mps, std::hypot(tr.twist_body.x(), tr.twist_body.y()));
+    r.max_true_speed_mps =
+        std::max(r.max_true_speed_mps, std::hypot(tr.twist_body.x(), tr.twist_body.y()));
     if (writer != nullptr) {
       LogRow row;
       row.t_s = t;
@@ -433,16 +440,18 @@ TrialResult run_trial(const Config& cfg_in, const TrialOptions& opts) {
                                  opts.sensing));
   const bool serial = opts.base.rfind("serial:", 0) == 0;
   if (opts.base != "sim" && !(serial && opts.base.size() > 7))
-    throw UsageError(fmt::format("--base: '{}' is not a base; allowed: sim, serial:PATH", opts.base));
+    throw UsageError(
+        fmt::format("--base: '{}' is not a base; allowed: sim, serial:PATH", opts.base));
   if (opts.duration_s < 0.0 || !std::isfinite(opts.duration_s))
-    throw UsageError(fmt::format("--duration: {} must be a positive number of seconds", opts.duration_s));
+    throw UsageError(
+        fmt::format("--duration: {} must be a positive number of seconds", opts.duration_s));
   const sim::Ground ground = parse_ground_option(opts.ground);
   sim::Subject subject;
   try {
     subject = sim::subject_by_name(opts.subject);
   } catch (const std::exception&) {
-    throw UsageError(fmt::format("--subject: '{}' is not a subject; allowed: P1, P2, P3, P4, P5, P6",
-                                 opts.subject));
+    throw UsageError(fmt::format(
+        "--subject: '{}' is not a subject; allowed: P1, P2, P3, P4, P5, P6", opts.subject));
   }
   sim::Scenario scenario = sim::load_scenario(opts.scenario, scenarios_dir().string());
   if (opts.speed_mps > 0.0) {
@@ -545,13 +554,16 @@ std::string summary_json(const TrialResult& r) {
     events += fmt::format("{{\"t_s\": {:.4f}, \"from\": {}, \"to\": {}, \"cause\": {}}}", e.t_s,
                           json_string(e.from), json_string(e.to), json_string(e.cause));
   }
-  auto num = [](double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string("null"); };
+  auto num = [](double v) {
+    return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string("null");
+  };
   std::string vel;
   for (const VelocitySegmentResult& v : r.velocity_tracking) {
     if (!vel.empty()) vel += ",\n    ";
-    vel += fmt::format("{{\"axis\": \"{}\", \"amplitude\": {}, \"frequency_hz\": {}, "
-                       "\"mean_abs_error\": {}, \"samples\": {}}}",
-                       v.axis, num(v.amplitude), num(v.frequency_hz), num(v.mean_abs_error), v.samples);
+    vel += fmt::format(
+        "{{\"axis\": \"{}\", \"amplitude\": {}, \"frequency_hz\": {}, "
+        "\"mean_abs_error\": {}, \"samples\": {}}}",
+        v.axis, num(v.amplitude), num(v.frequency_hz), num(v.mean_abs_error), v.samples);
   }
   return fmt::format(
       "{{\"scenario\": {}, \"subject\": {}, \"ground\": {}, \"method\": {}, \"sensing\": {}, "
@@ -564,13 +576,12 @@ std::string summary_json(const TrialResult& r) {
       "\"mcu_rx_errors\": {}}},\n"
       " \"velocity_tracking\": [{}],\n"
       " \"timing\": {{\"wall_s\": {}, \"realtime_factor\": {}}}, \"interrupted\": {}}}\n",
-      json_string(r.scenario), json_string(r.subject), json_string(r.ground),
-      json_string(r.method), json_string(r.sensing), r.seed, num(r.duration_s),
-      num(r.distance_m), num(r.mean_speed_mps), triple(r.overall), segs,
-      stats_json(r.estimation), r.frames, num(r.left_leg_rate), num(r.right_leg_rate),
-      num(r.max_speed_mps), num(r.max_accel_mps2), num(r.max_wz_radps),
-      num(r.max_true_speed_mps), events, r.commands_sent, r.host_rx_errors,
-      r.host_lost_frames, r.mcu_rx_errors, vel, num(r.wall_s), num(r.realtime_factor),
+      json_string(r.scenario), json_string(r.subject), json_string(r.ground), json_string(r.method),
+      json_string(r.sensing), r.seed, num(r.duration_s), num(r.distance_m), num(r.mean_speed_mps),
+      triple(r.overall), segs, stats_json(r.estimation), r.frames, num(r.left_leg_rate),
+      num(r.right_leg_rate), num(r.max_speed_mps), num(r.max_accel_mps2), num(r.max_wz_radps),
+      num(r.max_true_speed_mps), events, r.commands_sent, r.host_rx_errors, r.host_lost_frames,
+      r.mcu_rx_errors, vel, num(r.wall_s), num(r.realtime_factor),
       r.interrupted ? "true" : "false");
 }
 

@@ -18,14 +18,16 @@ struct TrialOptions {
   std::string ground = "asphalt";
   std::string sensing = "geometric";  // geometric | image
   std::uint64_t seed = 1;
-  double duration_s = 0.0;            // 0: the scenario's own
-  std::string base = "sim";           // sim | serial:PATH
-  std::filesystem::path out_dir;      // empty: no output folder (experiments)
+  double duration_s = 0.0;        // 0: the scenario's own
+  std::string base = "sim";       // sim | serial:PATH
+  std::filesystem::path out_dir;  // empty: no output folder (experiments)
   bool quiet = false;
   bool figures = true;
   bool calf_radius_from_subject = true;
-  bool ankle_from_subject = true;  // person.ankle_below_tag_m := tag height - the subject's ankle height
-  double speed_mps = 0.0;             // > 0: walk at this constant speed (Experiment 2)  // person.calf_radius_m := the subject's true radius
+  bool ankle_from_subject =
+      true;                // person.ankle_below_tag_m := tag height - the subject's ankle height
+  double speed_mps = 0.0;  // > 0: walk at this constant speed (Experiment 2)  //
+                           // person.calf_radius_m := the subject's true radius
 };
 
 struct ErrorTriple {
@@ -44,8 +46,8 @@ struct SafetyEventRecord {
 
 /// Test 1 (bench-velocity): the base's velocity tracking for one profile segment.
 struct VelocitySegmentResult {
-  std::string axis;          // x | y | yaw
-  double amplitude = 0.0;    // m/s or rad/s
+  std::string axis;        // x | y | yaw
+  double amplitude = 0.0;  // m/s or rad/s
   double frequency_hz = 0.0;
   double mean_abs_error = 0.0;  // mean |commanded - realised| (m/s or rad/s)
   long samples = 0;

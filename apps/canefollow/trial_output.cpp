@@ -1,7 +1,5 @@
 #include "trial_output.hpp"
 
-#include "canefollow/runtime/following_loop.hpp"
-
 #include <fmt/format.h>
 
 #include <chrono>
@@ -9,6 +7,8 @@
 #include <ctime>
 #include <fstream>
 #include <stdexcept>
+
+#include "canefollow/runtime/following_loop.hpp"
 
 namespace canefollow {
 
@@ -69,7 +69,9 @@ TrialWriter::TrialWriter(const std::filesystem::path& dir) : dir_(dir) {
       detections_);
 }
 
-TrialWriter::~TrialWriter() { close(); }
+TrialWriter::~TrialWriter() {
+  close();
+}
 
 void TrialWriter::write_log(const LogRow& r) {
   put_first(log_, r.t_s);
@@ -87,8 +89,8 @@ void TrialWriter::write_log(const LogRow& r) {
   put(log_, r.cmd_w);
   put(log_, r.meas_w);
   put(log_, r.force);
-  std::fprintf(log_, ",%d,%d,%s,%s,%s", r.left_tags, r.right_tags, r.left_source,
-               r.right_source, r.safety_state);
+  std::fprintf(log_, ",%d,%d,%s,%s,%s", r.left_tags, r.right_tags, r.left_source, r.right_source,
+               r.safety_state);
   put(log_, r.robot_world);
   put(log_, r.person_world);
   put(log_, r.person_vel_est);
@@ -142,12 +144,11 @@ std::filesystem::path new_run_dir(const std::filesystem::path& root, const std::
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
   for (int k = 0;; ++k) {
-    auto p = root / (k == 0 ? fmt::format("{}-{}", stamp, stem)
-                            : fmt::format("{}-{}-{}", stamp, stem, k));
+    auto p = root /
+             (k == 0 ? fmt::format("{}-{}", stamp, stem) : fmt::format("{}-{}-{}", stamp, stem, k));
     if (!std::filesystem::exists(p)) return p;
   }
 }
-
 
 LogRow loop_log_row(const TickRecord& rec, const Pose2& target) {
   const FusionOutput& fu = *rec.fusion;
@@ -182,32 +183,32 @@ LogRow loop_log_row(const TickRecord& rec, const Pose2& target) {
 
 void write_detections(TrialWriter& writer, const TickRecord& rec) {
   const FusionOutput& fu = *rec.fusion;
-    for (std::size_t k = 0; k < fu.detections.size(); ++k) {
-      const DetectionRecord& d = fu.detections[k];
-      DetectionRow dr;
-      dr.t_s = rec.t_estimate_s;
-      dr.tick_t_s = rec.t_s;
-      if (k < rec.poses.size()) {
-        const TagDetection& det = rec.poses[k].detection;
-        for (std::size_t c = 0; c < 4; ++c) {
-          dr.corners_px[2 * c] = det.corners_px[c].x();
-          dr.corners_px[2 * c + 1] = det.corners_px[c].y();
-        }
-        dr.hamming = det.hamming;
+  for (std::size_t k = 0; k < fu.detections.size(); ++k) {
+    const DetectionRecord& d = fu.detections[k];
+    DetectionRow dr;
+    dr.t_s = rec.t_estimate_s;
+    dr.tick_t_s = rec.t_s;
+    if (k < rec.poses.size()) {
+      const TagDetection& det = rec.poses[k].detection;
+      for (std::size_t c = 0; c < 4; ++c) {
+        dr.corners_px[2 * c] = det.corners_px[c].x();
+        dr.corners_px[2 * c + 1] = det.corners_px[c].y();
       }
-      dr.camera = d.camera;
-      dr.tag_id = d.tag_id;
-      dr.leg = to_string(d.leg);
-      dr.used = d.used;
-      const Vec3 p = d.X_body_tag.translation();
-      const Eigen::Quaterniond q(d.X_body_tag.linear());
-      dr.p_body_tag = {p.x(), p.y(), p.z()};
-      dr.q_body_tag = {q.w(), q.x(), q.y(), q.z()};
-      dr.reproj_err_px = d.reproj_err_px;
-      dr.decision_margin = d.decision_margin;
-      dr.verdict = to_string(d.verdict);
-      writer.write_detection(dr);
+      dr.hamming = det.hamming;
     }
+    dr.camera = d.camera;
+    dr.tag_id = d.tag_id;
+    dr.leg = to_string(d.leg);
+    dr.used = d.used;
+    const Vec3 p = d.X_body_tag.translation();
+    const Eigen::Quaterniond q(d.X_body_tag.linear());
+    dr.p_body_tag = {p.x(), p.y(), p.z()};
+    dr.q_body_tag = {q.w(), q.x(), q.y(), q.z()};
+    dr.reproj_err_px = d.reproj_err_px;
+    dr.decision_margin = d.decision_margin;
+    dr.verdict = to_string(d.verdict);
+    writer.write_detection(dr);
+  }
 }
 
 }  // namespace canefollow

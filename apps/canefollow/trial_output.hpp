@@ -24,10 +24,10 @@ struct LogRow {
   const char* right_source = "lost";
   const char* safety_state = "idle";
   // Extras.
-  std::array<double, 3> robot_world{};       // ground-truth robot pose in the world
-  std::array<double, 3> person_world{};      // ground-truth pelvis pose in the world
-  std::array<double, 3> person_vel_est{};    // estimated person velocity in the body frame
-  std::array<double, 3> odom{};              // wheel odometry X_odom_body
+  std::array<double, 3> robot_world{};     // ground-truth robot pose in the world
+  std::array<double, 3> person_world{};    // ground-truth pelvis pose in the world
+  std::array<double, 3> person_vel_est{};  // estimated person velocity in the body frame
+  std::array<double, 3> odom{};            // wheel odometry X_odom_body
   const char* segment = "";
   // The fusion's time (the capture time of the newest frames) and the true point-foot pose at
   // that time, in the body frame of that time: what the raw estimate is scored against.
@@ -39,8 +39,8 @@ struct LogRow {
 
 /// One row of detections.csv.
 struct DetectionRow {
-  double t_s = 0.0;        // capture time of the frame the detection came from
-  double tick_t_s = 0.0;   // the loop tick that used it (log.csv's t_s)
+  double t_s = 0.0;                    // capture time of the frame the detection came from
+  double tick_t_s = 0.0;               // the loop tick that used it (log.csv's t_s)
   std::array<double, 8> corners_px{};  // raw pixel corners u0, v0, .. u3, v3 (library order)
   int hamming = 0;
   int camera = 0;

@@ -15,7 +15,9 @@ long long steady_ns() {
 
 SteadyClock::SteadyClock() : start_ns_(steady_ns()) {}
 
-double SteadyClock::now_s() const { return static_cast<double>(steady_ns() - start_ns_) * 1e-9; }
+double SteadyClock::now_s() const {
+  return static_cast<double>(steady_ns() - start_ns_) * 1e-9;
+}
 
 void SteadyClock::sleep_until(double t_s) {
   const auto target = std::chrono::steady_clock::time_point(

@@ -2,12 +2,12 @@
 // Helpers of the end-to-end tests: running the `canefollow` program, reading the CSV files of
 // a trial and a minimal JSON reader for summary.json (spec/interfaces.md).
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <unistd.h>
 #include <fstream>
 #include <map>
 #include <memory>

@@ -13,7 +13,6 @@
 namespace canefollow::e2e {
 namespace {
 
-
 TEST(SerialTrial, CommandsReachTheMcuUncorruptedAndThePersonIsFollowed) {
   test::McuProcess mcu({"--quiet"});
   ASSERT_FALSE(mcu.path().empty()) << "canefollow-mcu --pty printed no path";

@@ -1,10 +1,11 @@
 #include "canefollow/backends/serial_base.hpp"
-#include "canefollow/backends/status_from_wire.hpp"
 
 #include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "canefollow/backends/status_from_wire.hpp"
 
 namespace canefollow {
 

@@ -123,7 +123,8 @@ double shank_angle_rad(double leg_phase, const GaitParameters& g) {
   //   terminal swing         u_sw = 0.80  1.1 F  (knee extends, maximum forward)
   //   heel strike            u_sw = 1     +F
   const std::array<double, kKnots> x = {
-      0.0, 0.17 * b, kHeelOffStanceFraction * b, b, b + 0.45 * (1.0 - b), b + 0.80 * (1.0 - b), 1.0};
+      0.0, 0.17 * b, kHeelOffStanceFraction * b, b, b + 0.45 * (1.0 - b), b + 0.80 * (1.0 - b),
+      1.0};
   const std::array<double, kKnots> y = {f, 0.85 * f, 0.25 * back, back, 0.0, 1.1 * f, f};
   return pchip_periodic(x, y, p);
 }

@@ -89,8 +89,8 @@ double Person::walking_factor() const {
              : std::sqrt(std::clamp(speed_ / std::max(gait_speed_, 1e-9), 0.0, 1.0));
 }
 
-void Person::stance_ankle(const Foot& f, double lp, double walking, Vec3& p_ankle,
-                          Vec3& v_ankle, double& pitch_rad) const {
+void Person::stance_ankle(const Foot& f, double lp, double walking, Vec3& p_ankle, Vec3& v_ankle,
+                          double& pitch_rad) const {
   // Heel rise: from heel-off to toe-off the foot rolls over the metatarsal heads, its
   // heel-up angle growing from 0 to the toe-off angle (accelerating, quadratic in time),
   // which carries the ankle forward and up: with the forefoot pivot d ahead of the ankle and

@@ -1,8 +1,8 @@
 #include "canefollow/sim/sim_base.hpp"
 
-#include "canefollow/backends/status_from_wire.hpp"
-
 #include <cmath>
+
+#include "canefollow/backends/status_from_wire.hpp"
 
 namespace canefollow::sim {
 

@@ -1,6 +1,6 @@
-#include "canefollow/config/config.hpp"
-
 #include <cmath>
+
+#include "canefollow/config/config.hpp"
 
 namespace canefollow {
 

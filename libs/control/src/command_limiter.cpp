@@ -1,15 +1,15 @@
 #include "canefollow/control/command_limiter.hpp"
-#include "canefollow/geometry/require.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "canefollow/geometry/require.hpp"
+
 namespace canefollow {
 
 namespace {
-
 
 // Scales (x, y) so that its norm is at most `limit`.
 void clamp_norm(double& x, double& y, double limit) {

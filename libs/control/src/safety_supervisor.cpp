@@ -1,14 +1,14 @@
 #include "canefollow/control/safety_supervisor.hpp"
-#include "canefollow/geometry/require.hpp"
 
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include "canefollow/geometry/require.hpp"
+
 namespace canefollow {
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 const char* to_string(SafetyState s) noexcept {
   switch (s) {

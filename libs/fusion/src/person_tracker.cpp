@@ -87,7 +87,8 @@ bool PersonTracker::update(double t_s, const Pose2& z) noexcept {
   const double dt = t_s - t_prev;
   const Eigen::Vector2d innovation(z.x - x_(0), z.y - x_(1));
   if (dt > 0.0 && innovation.norm() <= cfg_.gate_m) {
-    innovation_mean_ += (1.0 - std::exp(-dt / cfg_.maneuver_tau_s)) * (innovation - innovation_mean_);
+    innovation_mean_ +=
+        (1.0 - std::exp(-dt / cfg_.maneuver_tau_s)) * (innovation - innovation_mean_);
     maneuver_ = innovation_mean_.norm() > cfg_.maneuver_bias_m;
   }
   if (innovation.norm() > cfg_.gate_m) {
@@ -135,8 +136,7 @@ Pose2 PersonTracker::pose_at(double t_s) const noexcept {
     return {nan, nan, nan};
   }
   const double dt = std::max(0.0, t_s - t_s_);
-  return {x_(0) + dt * x_(2), x_(1) + dt * x_(3),
-          wrap_angle(heading() + dt * heading_rate_radps_)};
+  return {x_(0) + dt * x_(2), x_(1) + dt * x_(3), wrap_angle(heading() + dt * heading_rate_radps_)};
 }
 
 }  // namespace canefollow

@@ -9,7 +9,9 @@ double wrap_angle(double angle_rad) {
   return a;
 }
 
-Mat3 rotation_z(double yaw_rad) { return Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()).toRotationMatrix(); }
+Mat3 rotation_z(double yaw_rad) {
+  return Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()).toRotationMatrix();
+}
 
 Mat3 rotation_from_rpy(double roll_rad, double pitch_rad, double yaw_rad) {
   return (Eigen::AngleAxisd(yaw_rad, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch_rad, Vec3::UnitY()) *
@@ -24,7 +26,9 @@ Pose3 pose_from_xyz_rpy(const Vec3& xyz_m, const Vec3& rpy_rad) {
   return X;
 }
 
-double yaw_zyx(const Mat3& R) { return std::atan2(R(1, 0), R(0, 0)); }
+double yaw_zyx(const Mat3& R) {
+  return std::atan2(R(1, 0), R(0, 0));
+}
 
 Pose2 compose(const Pose2& X_AB, const Pose2& X_BC) {
   const double c = std::cos(X_AB.theta), s = std::sin(X_AB.theta);
@@ -48,7 +52,8 @@ double circular_mean(std::span<const double> angles_rad) {
     sum_sin += std::sin(a);
     sum_cos += std::cos(a);
   }
-  if (angles_rad.empty() || std::hypot(sum_sin, sum_cos) < 1e-12 * static_cast<double>(angles_rad.size()))
+  if (angles_rad.empty() ||
+      std::hypot(sum_sin, sum_cos) < 1e-12 * static_cast<double>(angles_rad.size()))
     return std::nan("");
   return std::atan2(sum_sin, sum_cos);
 }

@@ -9,7 +9,7 @@ namespace {
 
 TEST(WrapAngle, MapsIntoHalfOpenPiInterval) {
   EXPECT_NEAR(wrap_angle(3.0 * kPi / 2.0), -kPi / 2.0, 1e-12);  // 270 deg is -90 deg
-  EXPECT_NEAR(wrap_angle(-kPi), kPi, 1e-12);                     // -pi maps to +pi
+  EXPECT_NEAR(wrap_angle(-kPi), kPi, 1e-12);                    // -pi maps to +pi
   EXPECT_NEAR(wrap_angle(kPi), kPi, 1e-12);
   EXPECT_NEAR(wrap_angle(0.1 + 4.0 * kPi), 0.1, 1e-12);
 }

@@ -1,5 +1,4 @@
 #include "canefollow/kinematics/mecanum.hpp"
-#include "canefollow/geometry/require.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +6,11 @@
 #include <string>
 
 #include "canefollow/config/config.hpp"
+#include "canefollow/geometry/require.hpp"
 
 namespace canefollow {
 
-namespace {
-}  // namespace
+namespace {}  // namespace
 
 bool is_finite(const BodyTwist& v) {
   return std::isfinite(v.vx_mps) && std::isfinite(v.vy_mps) && std::isfinite(v.wz_radps);

@@ -13,10 +13,10 @@ TEST(ErrorAccumulator, MeansAndRmsOfHandPickedErrors) {
   acc.add(-0.06, 0.08, deg_to_rad(-20.0));  // |e_xy| = 0.10
   const ErrorStats s = acc.stats();
   EXPECT_EQ(s.samples, 2u);
-  EXPECT_NEAR(s.x_mean_abs_m, 0.045, 1e-12);           // (0.03 + 0.06) / 2
-  EXPECT_NEAR(s.y_mean_abs_m, 0.06, 1e-12);            // (0.04 + 0.08) / 2
-  EXPECT_NEAR(s.theta_mean_abs_deg, 15.0, 1e-9);       // (10 + 20) / 2
-  EXPECT_NEAR(s.xy_mean_m, 0.075, 1e-12);              // (0.05 + 0.10) / 2
+  EXPECT_NEAR(s.x_mean_abs_m, 0.045, 1e-12);      // (0.03 + 0.06) / 2
+  EXPECT_NEAR(s.y_mean_abs_m, 0.06, 1e-12);       // (0.04 + 0.08) / 2
+  EXPECT_NEAR(s.theta_mean_abs_deg, 15.0, 1e-9);  // (10 + 20) / 2
+  EXPECT_NEAR(s.xy_mean_m, 0.075, 1e-12);         // (0.05 + 0.10) / 2
   EXPECT_NEAR(s.x_rms_m, std::sqrt((0.0009 + 0.0036) / 2.0), 1e-12);
   EXPECT_NEAR(s.theta_rms_deg, std::sqrt((100.0 + 400.0) / 2.0), 1e-9);
 }

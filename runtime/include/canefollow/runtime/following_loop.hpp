@@ -25,18 +25,19 @@ namespace canefollow {
 
 /// Everything one tick decided, for logging (references stay valid until the next tick).
 struct TickRecord {
-  double t_s = 0.0;              // the loop's tick time
-  double t_estimate_s = 0.0;     // capture time the fusion ran at (t_s minus camera latency)
-  int frames = 0;                // camera frames this tick
-  int detections = 0;            // (camera, tag) detections this tick, before fusion
+  double t_s = 0.0;           // the loop's tick time
+  double t_estimate_s = 0.0;  // capture time the fusion ran at (t_s minus camera latency)
+  int frames = 0;             // camera frames this tick
+  int detections = 0;         // (camera, tag) detections this tick, before fusion
   const FusionOutput* fusion = nullptr;
-  std::span<const TagPose> poses;  // the tag poses fusion ran on (fusion->detections[i] is poses[i])
-  Pose2 est_phc;                 // what the controller used (body frame, tick time)
+  std::span<const TagPose>
+      poses;      // the tag poses fusion ran on (fusion->detections[i] is poses[i])
+  Pose2 est_phc;  // what the controller used (body frame, tick time)
   Vec3 est_rate_body = Vec3::Zero();  // its apparent rate in the body frame (m/s, rad/s)
-  Pose2 X_odom_body;             // wheel odometry
+  Pose2 X_odom_body;                  // wheel odometry
   const TickCommand* command = nullptr;
-  WheelCommand wheel_command;    // what was sent
-  BaseStatus status;             // what the base reported before this tick
+  WheelCommand wheel_command;  // what was sent
+  BaseStatus status;           // what the base reported before this tick
 };
 
 class FollowingLoop {
@@ -47,8 +48,8 @@ class FollowingLoop {
 
   /// One tick at `t_s`: runs perception on `frames`, fusion and control; returns the record.
   /// `operator_estop` is the operator's e-stop (remote or command line).
-  const TickRecord& tick(double t_s, std::span<const CameraFrame> frames,
-                         const BaseStatus& status, bool operator_estop = false);
+  const TickRecord& tick(double t_s, std::span<const CameraFrame> frames, const BaseStatus& status,
+                         bool operator_estop = false);
 
   const Config& config() const { return cfg_; }
 
@@ -79,9 +80,9 @@ class TickObserver {
 };
 
 struct RunLimits {
-  double duration_s = 0.0;                      // stop after this much loop time (0: never)
-  const volatile int* stop_flag = nullptr;      // stop when *stop_flag != 0 (Ctrl-C)
-  const volatile bool* estop_flag = nullptr;    // operator e-stop when true
+  double duration_s = 0.0;                    // stop after this much loop time (0: never)
+  const volatile int* stop_flag = nullptr;    // stop when *stop_flag != 0 (Ctrl-C)
+  const volatile bool* estop_flag = nullptr;  // operator e-stop when true
   bool hold_still = false;  // run the loop but send braked commands (a robot on a bench)
 };
 

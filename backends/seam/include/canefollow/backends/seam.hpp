@@ -5,10 +5,9 @@
 // the firmware core) implement the same interfaces; the loop sees nothing else.
 #include <array>
 #include <cstdint>
+#include <opencv2/core/mat.hpp>
 #include <optional>
 #include <vector>
-
-#include <opencv2/core/mat.hpp>
 
 #include "canefollow/geometry/geometry.hpp"
 #include "canefollow/perception/types.hpp"
@@ -25,18 +24,18 @@ struct WheelCommand {
 
 /// What the base reports (protocol.md STATUS), plus the host's view of the link.
 struct BaseStatus {
-  bool valid = false;               // at least one STATUS since start
-  double t_received_s = 0.0;        // host time of the newest STATUS
+  bool valid = false;         // at least one STATUS since start
+  double t_received_s = 0.0;  // host time of the newest STATUS
   std::uint32_t mcu_time_us = 0;
   std::array<double, 4> w_meas_radps{};
-  Vec3 force_n = Vec3::Zero();      // handle force (x, y, z) in the body frame
+  Vec3 force_n = Vec3::Zero();  // handle force (x, y, z) in the body frame
   bool estop_active = false;
   bool watchdog_tripped = false;
   bool motor_fault = false;
   bool remote_stop = false;
-  bool link_ok = false;             // STATUS within the link timeout
-  std::uint32_t rx_errors = 0;      // frames the MCU could not use (its counter)
-  std::uint32_t host_rx_errors = 0; // frames the host could not use
+  bool link_ok = false;                // STATUS within the link timeout
+  std::uint32_t rx_errors = 0;         // frames the MCU could not use (its counter)
+  std::uint32_t host_rx_errors = 0;    // frames the host could not use
   std::uint32_t host_lost_frames = 0;  // gaps in the MCU's seq seen by the host
   std::uint64_t commands_sent = 0;
 };
@@ -57,7 +56,7 @@ struct CameraFrame {
   int camera = -1;
   double t_capture_s = 0.0;
   bool has_image = false;
-  cv::Mat image;                      // 8-bit grayscale when has_image
+  cv::Mat image;                         // 8-bit grayscale when has_image
   std::vector<TagDetection> detections;  // when !has_image
 };
 

@@ -22,12 +22,12 @@ struct GaitParameters {
   double stance_fraction = 0.0;          // of the gait cycle, (64.2 - 3.5 v) %
   double double_support_fraction = 0.0;  // each of the two periods: stance - 0.5
   double step_width_m = 0.0;
-  double shank_forward_rad = 0.0;   // shank angle at heel strike (foot ahead of the knee)
-  double shank_back_rad = 0.0;      // shank angle at toe-off (negative: foot behind)
+  double shank_forward_rad = 0.0;       // shank angle at heel strike (foot ahead of the knee)
+  double shank_back_rad = 0.0;          // shank angle at toe-off (negative: foot behind)
   double toe_off_foot_pitch_rad = 0.0;  // heel-up angle of the foot to the floor at toe-off
-  double sway_amplitude_m = 0.0;    // lateral pelvis excursion towards the stance leg
-  double speed_fluctuation = 0.0;   // fore-aft pelvis speed swing, fraction of the mean
-  double calf_yaw_swing_rad = 0.0;  // amplitude of the calf's axial rotation
+  double sway_amplitude_m = 0.0;        // lateral pelvis excursion towards the stance leg
+  double speed_fluctuation = 0.0;       // fore-aft pelvis speed swing, fraction of the mean
+  double calf_yaw_swing_rad = 0.0;      // amplitude of the calf's axial rotation
 };
 
 /// The gait of `subject` at a steady `speed_mps` (> 0; clamped to [0.1, 2.5] m/s, the range

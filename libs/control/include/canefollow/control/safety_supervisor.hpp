@@ -68,7 +68,7 @@ struct SafetyInputs {
   bool motor_fault = false;
   double force_x_n = 0.0;  // handle force in the body frame
   double force_y_n = 0.0;
-  double force_z_n = 0.0;       // vertical: leaning on the cane pushes down (negative)
+  double force_z_n = 0.0;  // vertical: leaning on the cane pushes down (negative)
   // From the limiter: the commanded motion has come to rest.
   bool at_rest = true;
 };

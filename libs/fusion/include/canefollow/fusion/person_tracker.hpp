@@ -50,7 +50,7 @@ class PersonTracker {
   Eigen::Matrix4d P_ = Eigen::Matrix4d::Identity();
   int gated_in_a_row_ = 0;
   bool have_yaw_ = false;
-  double yaw_lp_rad_ = 0.0;         // low-passed calf yaw
+  double yaw_lp_rad_ = 0.0;  // low-passed calf yaw
   double heading_prev_rad_ = 0.0;
   double heading_rate_radps_ = 0.0;  // low-passed
   bool standing_ = false;

@@ -18,8 +18,12 @@ using Mat3 = Eigen::Matrix3d;
 using Pose3 = Eigen::Isometry3d;  // X_AB
 
 inline constexpr double kPi = std::numbers::pi;
-inline constexpr double deg_to_rad(double deg) { return deg * kPi / 180.0; }
-inline constexpr double rad_to_deg(double rad) { return rad * 180.0 / kPi; }
+inline constexpr double deg_to_rad(double deg) {
+  return deg * kPi / 180.0;
+}
+inline constexpr double rad_to_deg(double rad) {
+  return rad * 180.0 / kPi;
+}
 
 /// Wraps an angle to (-pi, pi].
 double wrap_angle(double angle_rad);
