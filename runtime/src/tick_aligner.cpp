@@ -20,7 +20,6 @@ double TickAligner::observe(const std::vector<CameraFrame>& frames) {
     if (f.camera < 0 || f.camera >= kMaxCameras) continue;
     ++seen_[static_cast<std::size_t>(f.camera)];
   }
-  bool straddling = false;
   for (std::size_t c = 0; c < seen_.size(); ++c) {
     if (seen_[c] > 0) active_[c] = true;
     if (!active_[c]) continue;  // not started (first frames in flight) or not there
@@ -28,6 +27,7 @@ double TickAligner::observe(const std::vector<CameraFrame>& frames) {
     if (seen_[c] >= 2) ++double_[c];
   }
   if (++ticks_ < window_ticks_) return 0.0;
+  bool straddling = false;
   for (std::size_t c = 0; c < seen_.size(); ++c) {
     // A failed or dropping camera has empty ticks but no double ones: not straddling.
     straddling = straddling || (empty_[c] >= min_ticks_ && double_[c] >= min_ticks_);

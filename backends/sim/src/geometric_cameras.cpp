@@ -109,6 +109,19 @@ double image_blur_px(const CameraConfig& cam, const Vec3& p_cam_now, const Vec3&
   return du.norm() / dt_s * exposure_s;
 }
 
+double tag_blur_px(const CameraConfig& cam, const Pose3& X_body_cam, const SceneSnapshot& scene,
+                   const SceneSnapshot& earlier, int tag_index, double exposure_s,
+                   double* angle_rad) {
+  if (angle_rad != nullptr) *angle_rad = 0.0;
+  const auto j = static_cast<std::size_t>(tag_index);
+  if (tag_index >= earlier.n_tags || earlier.tags[j].id != scene.tags[j].id) return 0.0;
+  const Pose3 X_cam_world = (scene.X_world_body * X_body_cam).inverse();
+  const Pose3 X_cam_world_before = (earlier.X_world_body * X_body_cam).inverse();
+  return image_blur_px(cam, (X_cam_world * scene.tags[j].X_world_tag).translation(),
+                       X_cam_world_before * earlier.tags[j].X_world_tag.translation(),
+                       scene.t_s - earlier.t_s, exposure_s, angle_rad);
+}
+
 bool GeometricCameras::camera_failed(int camera, double t) const {
   for (const Event& e : events_) {
     if (e.type == EventType::kCameraFail && e.camera == camera && e.active(t)) return true;
@@ -217,19 +230,11 @@ void GeometricCameras::detect(int camera, const SceneSnapshot& scene, const Scen
     std::array<Vec2, 4> px;
     if (check(camera, scene, j, &px) != Visibility::kVisible) continue;
     const SceneTag& tag = scene.tags[static_cast<std::size_t>(j)];
-    const Pose3 X_cam_tag = (scene.X_world_body * X_body_cam).inverse() * tag.X_world_tag;
     double edge = 0.0;
     for (std::size_t k = 0; k < 4; ++k) edge += 0.25 * (px[(k + 1) % 4] - px[k]).norm();
     const double cell_px = edge / 8.0;
     // Motion blur: image speed of the tag centre (pinhole) times the exposure.
-    double blur_px = 0.0;
-    if (j < earlier.n_tags && earlier.tags[static_cast<std::size_t>(j)].id == tag.id) {
-      blur_px =
-          image_blur_px(cam, X_cam_tag.translation(),
-                        (earlier.X_world_body * X_body_cam).inverse() *
-                            earlier.tags[static_cast<std::size_t>(j)].X_world_tag.translation(),
-                        scene.t_s - earlier.t_s, params_.exposure_s);
-    }
+    const double blur_px = tag_blur_px(cam, X_body_cam, scene, earlier, j, params_.exposure_s);
     const double blur_cells = blur_px / cell_px;
     const double p_fail = 1.0 - blur_detection_rate(blur_cells);
     if (p_fail > 0.0 && u01(rng) < p_fail) continue;

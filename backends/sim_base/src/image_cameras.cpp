@@ -65,7 +65,6 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
     const Pose3 X_cam_world = X_world_cam.inverse();
     const Pose3 X_cam_world_before = (earlier.X_world_body * X_body_cam_[i]).inverse();
     const CameraConfig& c = cfg_.cameras[i];
-    const double dt_s = scene.t_s - earlier.t_s;
     // Each tag is blurred by its own image motion (its calf's and the camera's), as in the
     // geometric mode.
     tags_.clear();
@@ -73,13 +72,8 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
       const SceneTag& st = scene.tags[static_cast<std::size_t>(k)];
       if (tag_hidden(st.id, st.leg, scene.t_s)) continue;
       RenderTag rt{st.X_world_tag, st.id, cfg_.tags.size_m};
-      if (k < earlier.n_tags && earlier.tags[static_cast<std::size_t>(k)].id == st.id) {
-        rt.blur_px =
-            image_blur_px(c, X_cam_world * st.X_world_tag.translation(),
-                          X_cam_world_before *
-                              earlier.tags[static_cast<std::size_t>(k)].X_world_tag.translation(),
-                          dt_s, params_.exposure_s, &rt.blur_angle_rad);
-      }
+      rt.blur_px =
+          tag_blur_px(c, X_body_cam_[i], scene, earlier, k, params_.exposure_s, &rt.blur_angle_rad);
       tags_.push_back(rt);
     }
     cylinders_.clear();
@@ -97,7 +91,7 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
     double blur_angle = 0.0;
     const double blur_px =
         image_blur_px(c, X_cam_world * p_world_background, X_cam_world_before * p_world_background,
-                      dt_s, params_.exposure_s, &blur_angle);
+                      scene.t_s - earlier.t_s, params_.exposure_s, &blur_angle);
     settings.motion_blur_px = blur_px;
     settings.motion_blur_angle_rad = blur_angle;
     CameraFrame frame;

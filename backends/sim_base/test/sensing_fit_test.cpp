@@ -181,7 +181,6 @@ void measure_walk(double duration_s, double speed_mps, unsigned seed, BlurFit& f
       const auto cam = static_cast<std::size_t>(f.camera);
       const CameraConfig& c = cfg.cameras[cam];
       const Pose3 X_cam_world = (scene.X_world_body * c.X_body_cam()).inverse();
-      const Pose3 X_cam_world_before = (earlier.X_world_body * c.X_body_cam()).inverse();
       const std::vector<TagDetection> dets = detector.detect(f.image, f.camera);
       for (int k = 0; k < scene.n_tags; ++k) {
         const SceneTag& st = scene.tags[static_cast<std::size_t>(k)];
@@ -197,11 +196,7 @@ void measure_walk(double duration_s, double speed_mps, unsigned seed, BlurFit& f
         const std::vector<Vec2> px = project_to_pixels(p_cam, c);
         double edge = 0.0;
         for (std::size_t j = 0; j < 4; ++j) edge += 0.25 * (px[(j + 1) % 4] - px[j]).norm();
-        const double blur_px =
-            image_blur_px(c, X_cam_tag.translation(),
-                          X_cam_world_before *
-                              earlier.tags[static_cast<std::size_t>(k)].X_world_tag.translation(),
-                          scene.t_s - earlier.t_s, p.exposure_s);
+        const double blur_px = tag_blur_px(c, c.X_body_cam(), scene, earlier, k, p.exposure_s);
         const double cells = blur_px / (edge / 8.0);
         const auto bin = static_cast<std::size_t>(
             std::clamp(cells / 0.25, 0.0, static_cast<double>(BlurFit::kBins - 1)));

@@ -16,7 +16,10 @@
 namespace canefollow::sim {
 namespace {
 
-constexpr int kSupersample = 2;  // the ideal canvas is drawn at this scale, then averaged
+constexpr int kSupersample = 2;     // the ideal canvas is drawn at this scale, then averaged
+constexpr int kTexelsPerCell = 8;   // bitmap upsampling, so bilinear warps keep sharp edges
+constexpr double kNearZ_m = 0.02;   // points closer than this to the camera plane are culled
+constexpr int kCircleSamples = 24;  // per end circle of a cylinder's silhouette
 
 // A normalised linear motion-blur kernel of `length_px` along `angle_rad` (an odd square).
 cv::Mat line_kernel(double length_px, double angle_rad) {
@@ -36,9 +39,6 @@ cv::Mat line_kernel(double length_px, double angle_rad) {
   kernel /= cv::sum(kernel)[0];
   return kernel;
 }
-constexpr int kTexelsPerCell = 8;   // bitmap upsampling, so bilinear warps keep sharp edges
-constexpr double kNearZ_m = 0.02;   // points closer than this to the camera plane are culled
-constexpr int kCircleSamples = 24;  // per end circle of a cylinder's silhouette
 
 struct Primitive {
   double depth_m = 0.0;

@@ -67,7 +67,7 @@ struct CameraSensingParameters {
 /// How far the image of a point moves during the exposure (pinhole, px), from its positions
 /// in the camera frame at two instants `dt_s` apart (its own motion and the camera's), and in
 /// `angle_rad` its direction in the image (0: along +u). Zero when either position is within
-/// 5 cm of the camera's plane or dt_s is not positive. Both sensing modes blur tags by it.
+/// 5 cm of the camera's plane or dt_s is not positive.
 double image_blur_px(const CameraConfig& cam, const Vec3& p_cam_now, const Vec3& p_cam_before,
                      double dt_s, double exposure_s, double* angle_rad = nullptr);
 
@@ -94,6 +94,14 @@ struct SceneSnapshot {
   std::array<SceneCalf, 2> calves;
   int n_calves = 0;
 };
+
+/// The motion blur of scene tag `tag_index` in a camera's image during the exposure: its
+/// image_blur_px between `earlier` and `scene` (its calf's motion and the camera's), and in
+/// `angle_rad` its direction. Zero when `earlier` does not hold the same tag. Both sensing
+/// modes blur tags by it.
+double tag_blur_px(const CameraConfig& cam, const Pose3& X_body_cam, const SceneSnapshot& scene,
+                   const SceneSnapshot& earlier, int tag_index, double exposure_s,
+                   double* angle_rad = nullptr);
 
 /// A fixed-capacity ring of snapshots (no allocation after construction).
 class SceneHistory {
