@@ -33,22 +33,6 @@ TEST(Gait, CadenceStepLengthAndStanceAtOneMetrePerSecondMatchTheFormulas) {
   EXPECT_NEAR(g.step_width_m, 0.1171, 0.0001);
 }
 
-TEST(Gait, ShankIsForwardAtHeelStrikeBackAtToeOffWithAboutSeventyDegreesRange) {
-  const GaitParameters g = gait_parameters(reference_subject(), 1.3);
-  // At the reference speed 1.3 m/s: +20 deg at heel strike, -50 deg at toe-off.
-  EXPECT_NEAR(rad_to_deg(shank_angle_rad(0.0, g)), 20.0, 1e-6);
-  EXPECT_NEAR(rad_to_deg(shank_angle_rad(g.stance_fraction, g)), -50.0, 1e-6);
-  double lo = 1e9;
-  double hi = -1e9;
-  for (int i = 0; i < 1000; ++i) {
-    const double a = rad_to_deg(shank_angle_rad(i / 1000.0, g));
-    lo = std::min(lo, a);
-    hi = std::max(hi, a);
-  }
-  // Terminal swing overshoots to 1.1 x 20 = 22 deg: range 72 deg (spec: 65-75).
-  EXPECT_NEAR(hi - lo, 72.0, 0.5);
-}
-
 struct Walk {
   Path path;
   Person person;
@@ -56,6 +40,112 @@ struct Walk {
       : path({PathSegment{"straight", PathSegment::Type::kLine, length_m, 0, 0, 0}}, Pose2{}),
         person(reference_subject(), path, PersonOptions{}, seed) {}
 };
+
+// Sagittal angles of one leg (deg): the thigh and the shank from the vertical (+ when the
+// distal end is ahead), the knee's flexion, on a straight path along +x.
+struct SagittalAngles {
+  double thigh_deg = 0.0;
+  double shank_deg = 0.0;
+  double knee_flexion_deg = 0.0;
+  double hip_knee_m = 0.0;  // in the sagittal plane
+};
+
+SagittalAngles sagittal(const LegState& ls) {
+  const Vec3& h = ls.p_world_hip;
+  const Vec3& k = ls.p_world_knee;
+  const Vec3& a = ls.p_world_ankle;
+  SagittalAngles s;
+  s.thigh_deg = rad_to_deg(std::atan2(k.x() - h.x(), h.z() - k.z()));
+  s.shank_deg = rad_to_deg(std::atan2(a.x() - k.x(), k.z() - a.z()));
+  s.knee_flexion_deg = s.thigh_deg - s.shank_deg;
+  s.hip_knee_m = std::hypot(k.x() - h.x(), k.z() - h.z());
+  return s;
+}
+
+TEST(Person, TheKneeIsWhereARigidThighAndShankPutItBetweenHipAndAnkle) {
+  Walk w(200.0);
+  const double dt = 0.002;
+  for (int i = 0; i < 3000; ++i) w.person.step(dt, 1.0);
+  const Subject& subj = w.person.subject();
+  // Winter 2009 Fig. 4.1 for the 1.70 m subject: thigh = hip 0.530 H - knee 0.285 H =
+  // 0.4165 m, shank = knee 0.285 H - ankle 0.039 H = 0.4182 m.
+  const double thigh = 0.245 * 1.70;
+  ASSERT_NEAR(subj.leg_length_m - subj.shank_length_m - subj.ankle_height_m, thigh, 1e-12);
+  int bent = 0;
+  int straight = 0;
+  for (int i = 0; i < 5000; ++i) {
+    w.person.step(dt, 1.0);
+    for (const LegState& ls : w.person.state().legs) {
+      const SagittalAngles s = sagittal(ls);
+      ASSERT_NEAR(rad_to_deg(ls.shank_angle_rad), s.shank_deg, 1e-9);
+      const double reach = std::hypot(ls.p_world_ankle.x() - ls.p_world_hip.x(),
+                                      ls.p_world_hip.z() - ls.p_world_ankle.z());
+      if (reach < thigh + subj.shank_length_m) {
+        // The thigh keeps its length and the knee bends forward, never backward.
+        EXPECT_NEAR(s.hip_knee_m, thigh, 1e-9);
+        EXPECT_GE(s.knee_flexion_deg, -1e-6);
+        ++bent;
+      } else {
+        // Out of reach (the real hip would sit a little lower): a straight leg on the
+        // hip-ankle line.
+        EXPECT_NEAR(s.knee_flexion_deg, 0.0, 1e-6);
+        ++straight;
+      }
+    }
+  }
+  EXPECT_GT(bent, 5000);
+  EXPECT_GT(straight, 500);
+}
+
+TEST(Person, SagittalAnglesOverAStrideAreThoseOfNormalGait) {
+  for (const double v : {1.0, 1.3}) {
+    Walk w(200.0);
+    const double dt = 0.002;
+    for (int i = 0; i < 3000; ++i) w.person.step(dt, v);
+    const double beta = w.person.gait().stance_fraction;
+    double shank_lo = 1e9;
+    double shank_hi = -1e9;
+    double shank_lo_phase = 0.0;
+    double shank_hi_phase = 0.0;
+    double swing_knee_max = 0.0;
+    double loading_knee_max = 0.0;
+    double stance_knee_min = 1e9;
+    for (int i = 0; i < 5000; ++i) {
+      w.person.step(dt, v);
+      const PersonState& st = w.person.state();
+      const SagittalAngles s = sagittal(st.legs[1]);  // the right leg: its phase is the stride's
+      const double p = st.stride_phase;
+      if (s.shank_deg < shank_lo) {
+        shank_lo = s.shank_deg;
+        shank_lo_phase = p;
+      }
+      if (s.shank_deg > shank_hi) {
+        shank_hi = s.shank_deg;
+        shank_hi_phase = p;
+      }
+      if (p > beta) swing_knee_max = std::max(swing_knee_max, s.knee_flexion_deg);
+      if (p < 0.2) loading_knee_max = std::max(loading_knee_max, s.knee_flexion_deg);
+      if (p > 0.2 && p < 0.4) stance_knee_min = std::min(stance_knee_min, s.knee_flexion_deg);
+    }
+    // spec/simulation.md: a shank range of about 65-75 deg, forward at heel strike, far back
+    // at toe-off (measured: 72.6 deg at 1.0 m/s, 75.5 at 1.3).
+    EXPECT_GT(shank_hi - shank_lo, 65.0) << v;
+    EXPECT_LT(shank_hi - shank_lo, 77.0) << v;
+    EXPECT_GT(shank_hi, 20.0) << v;
+    EXPECT_LT(shank_lo, -40.0) << v;
+    // The forward maximum from late swing to heel strike (measured 0.94-0.97), the backward
+    // minimum around toe-off (0.62-0.66).
+    EXPECT_TRUE(shank_hi_phase > 0.85 || shank_hi_phase < 0.05) << v << " " << shank_hi_phase;
+    EXPECT_NEAR(shank_lo_phase, beta, 0.08) << v;
+    // Knee (Perry & Burnfield 2010; Winter 2009): about 60 deg of flexion in initial swing,
+    // 15-20 deg at loading response, nearly straight in mid and terminal stance.
+    EXPECT_GT(swing_knee_max, 50.0) << v;
+    EXPECT_LT(swing_knee_max, 65.0) << v;
+    EXPECT_GT(loading_knee_max, 10.0) << v;
+    EXPECT_LT(loading_knee_max, 25.0) << v;
+    EXPECT_LT(stance_knee_min, 5.0) << v;
+  }
+}
 
 TEST(Person, PelvisAdvancesAtTheCommandedMeanSpeed) {
   Walk w(500.0);
@@ -159,8 +249,17 @@ TEST(Person, StandsWithFeetStepWidthApartAfterStopping) {
   // the model is 1.5 cm: 3 SD tolerance.
   EXPECT_NEAR(d.y(), reference_subject().step_width_m, 0.045);
   EXPECT_NEAR(d.x(), 0.0, 0.01);
-  // Standing: shanks vertical, the pelvis over the midpoint of the feet.
-  EXPECT_NEAR(s.legs[0].shank_angle_rad, 0.0, 1e-9);
+  // Standing: the hips at their full height, the legs straight on the hip-ankle line, so
+  // the shank leans by the foot's fore-aft offset from the pelvis (at most 1 cm over 0.83 m:
+  // 0.7 deg); the pelvis over the midpoint of the feet.
+  for (const LegState& ls : s.legs) {
+    EXPECT_NEAR(ls.p_world_hip.z(), reference_subject().leg_length_m, 1e-9);
+    EXPECT_NEAR(ls.shank_angle_rad,
+                std::atan2(ls.p_world_ankle.x() - ls.p_world_hip.x(),
+                           ls.p_world_hip.z() - ls.p_world_ankle.z()),
+                1e-9);
+    EXPECT_LT(std::abs(ls.shank_angle_rad), deg_to_rad(1.0));
+  }
   EXPECT_NEAR(0.5 * (s.legs[0].p_world_ankle.x() + s.legs[1].p_world_ankle.x()), s.X_world_pelvis.x,
               0.01);
 }

@@ -228,15 +228,28 @@ TEST(SensingFit, GeometricBlurLimitMatchesTheImageMode) {
               100.0 * image_detected / std::max(1, pairs),
               100.0 * geometric_detected / std::max(1, pairs));
   ASSERT_GT(pairs, 1000);
-  // Where the image mode's rate falls through 50 %, interpolated between the centres of the
-  // bins (with at least 10 samples) around the crossing; the geometric ramp's midpoint must
-  // be there within a quarter of a cell.
+  // The geometric ramp models the blur's share of the failures only; the image mode also
+  // misses some tags for other reasons (oblique views near the limit, occluding edges, noise:
+  // about 10 % of the tags below one cell of blur, where the ramp is 1). Its rates are
+  // compared relative to that baseline.
+  int sharp_visible = 0, sharp_detected = 0;
+  for (std::size_t b = 0; b < 4; ++b) {  // below 1.0 cell
+    sharp_visible += fit.visible[b];
+    sharp_detected += fit.detected[b];
+  }
+  ASSERT_GT(sharp_visible, 500);
+  const double baseline = static_cast<double>(sharp_detected) / sharp_visible;
+  std::printf("image mode below 1 cell of blur: %.1f %% (the baseline)\n", 100.0 * baseline);
+  EXPECT_GT(baseline, 0.8);
+  // Where the image mode's rate falls through 50 % of the baseline, interpolated between the
+  // centres of the bins (with at least 10 samples) around the crossing; the geometric ramp's
+  // midpoint must be there within a quarter of a cell.
   const CameraSensingParameters p = SimParameters{}.cameras;
   double half_cells = -1.0, prev_rate = -1.0, prev_centre = 0.0;
   for (std::size_t b = 0; b < BlurFit::kBins; ++b) {
     const int n = fit.visible[b];
     if (n < 10) continue;
-    const double rate = static_cast<double>(fit.detected[b]) / n;
+    const double rate = static_cast<double>(fit.detected[b]) / n / baseline;
     const double centre = 0.25 * static_cast<double>(b) + 0.125;
     if (rate < 0.5 && prev_rate >= 0.5 && half_cells < 0.0) {
       half_cells = prev_centre + (centre - prev_centre) * (prev_rate - 0.5) / (prev_rate - rate);
@@ -248,8 +261,10 @@ TEST(SensingFit, GeometricBlurLimitMatchesTheImageMode) {
       EXPECT_NEAR(fit.modelled[b] / n, rate, 0.15) << "blur bin " << b;
     }
   }
-  std::printf("image mode: detection falls through 50 %% at %.2f cells of blur (geometric %.2f)\n",
-              half_cells, 0.5 * (p.blur_fail_start_cells + p.blur_fail_full_cells));
+  std::printf(
+      "image mode: detection falls through 50 %% of the baseline at %.2f cells of blur "
+      "(geometric %.2f)\n",
+      half_cells, 0.5 * (p.blur_fail_start_cells + p.blur_fail_full_cells));
   ASSERT_GT(half_cells, 0.0);
   EXPECT_NEAR(0.5 * (p.blur_fail_start_cells + p.blur_fail_full_cells), half_cells, 0.25);
 }

@@ -22,10 +22,13 @@ struct GaitParameters {
   double stance_fraction = 0.0;          // of the gait cycle, (64.2 - 3.5 v) %
   double double_support_fraction = 0.0;  // each of the two periods: stance - 0.5
   double step_width_m = 0.0;
-  double shank_forward_rad = 0.0;       // shank angle at heel strike (foot ahead of the knee)
-  double shank_back_rad = 0.0;          // shank angle at toe-off (negative: foot behind)
+  // The shank's backward lean at toe-off in normal-gait data (negative: foot behind the knee).
+  // It sets the toe-off foot pitch; the simulated shank's angle itself is not prescribed, it
+  // follows from where the hip-knee-ankle chain puts the knee (Person).
+  double shank_back_rad = 0.0;
   double toe_off_foot_pitch_rad = 0.0;  // heel-up angle of the foot to the floor at toe-off
   double sway_amplitude_m = 0.0;        // lateral pelvis excursion towards the stance leg
+  double vertical_excursion_m = 0.0;    // peak-to-peak rise and fall of the hips over a step
   double speed_fluctuation = 0.0;       // fore-aft pelvis speed swing, fraction of the mean
   double calf_yaw_swing_rad = 0.0;      // amplitude of the calf's axial rotation
 };
@@ -33,11 +36,5 @@ struct GaitParameters {
 /// The gait of `subject` at a steady `speed_mps` (> 0; clamped to [0.1, 2.5] m/s, the range
 /// the relations were fitted on extended a little).
 GaitParameters gait_parameters(const Subject& subject, double speed_mps);
-
-/// Shank sagittal angle (rad, positive when the ankle is ahead of the knee) at leg phase
-/// `leg_phase` in [0, 1): forward at heel strike, back to its minimum at toe-off, forward
-/// again through swing. A shape-preserving cubic through key points of normal gait (see the
-/// .cpp), with the stance part stretched to the stance fraction.
-double shank_angle_rad(double leg_phase, const GaitParameters& gait);
 
 }  // namespace canefollow::sim

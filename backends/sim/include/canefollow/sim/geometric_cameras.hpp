@@ -21,10 +21,10 @@ namespace canefollow::sim {
 
 struct CameraSensingParameters {
   // Corner noise of a sharp, well-lit tag, fitted to the image mode: the real detector
-  // (decimate 2, edge refinement) on rendered Test 3 frames finds the corners with 0.109 px
-  // rms per axis (backends/sim_base/test/sensing_fit_test.cpp). Sub-pixel corner refinement
-  // of AprilTag 3 reaches about 0.1-0.5 px on real images.
-  double pixel_noise_px = 0.11;
+  // (decimate 1.5, edge refinement) on rendered Test 3 frames finds the corners with 0.094 px
+  // rms per axis (0.109 px at decimate 2; backends/sim_base/test/sensing_fit_test.cpp).
+  // Sub-pixel corner refinement of AprilTag 3 reaches about 0.1-0.5 px on real images.
+  double pixel_noise_px = 0.095;
   // Extra corner noise per pixel of motion blur (the edge is located somewhere inside the
   // smear): an estimate, 0.15 px per px of blur.
   double blur_noise_per_px = 0.15;
@@ -41,19 +41,21 @@ struct CameraSensingParameters {
   double camera_latency_spread_s = 0.004;  // each camera: latency_s +- this, uniform
   double frame_jitter_s = 0.0005;          // each frame: its camera's latency +- this, uniform
   // Detection fails beyond this angle between the view ray and the tag normal, fitted to the
-  // image mode: its detection rate falls through 50 % at 63.5 deg (57 % at 60-65 deg, 24 % at
-  // 65-70 deg; sensing_fit_test.cpp). The literature gives 65-75 deg (Olson 2011, Wang &
-  // Olson 2016: detection rate vs off-axis angle).
-  double max_view_angle_deg = 63.5;
+  // image mode (decimate 1.5): its detection rate falls through 50 % at 70 deg (88 % at
+  // 55-60 deg, 86 % at 60-65, 80 % at 65-70, 19 % at 70-75, none beyond;
+  // sensing_fit_test.cpp; 61-63.5 deg at decimate 2). The literature gives 65-75 deg
+  // (Olson 2011, Wang & Olson 2016: detection rate vs off-axis angle).
+  double max_view_angle_deg = 70.0;
   double image_margin_px = 2.0;  // a corner this close to the border fails the quad fit
   double min_edge_px = 8.0;      // tag36h11 needs about 1 px per bit cell (8 cells)
-  // Motion blur: decoding fails progressively when the blur spans 1.5 to 2.2 bit cells,
-  // fitted to the image mode (each tag blurred by its own image motion) on followed walks at
-  // 1.0 and 1.5 m/s: it detects 94 % of visible tags up to 1.5 cells, 77 % at 1.5-1.75, 52 %
-  // at 1.75-2.0, 7 % at 2.0-2.25 and none beyond (sensing_fit_test.cpp). Was an estimate of
-  // 0.7 to 1.5 cells until 2026-12, when the image mode still blurred tags by the camera's
-  // motion alone.
-  double blur_fail_start_cells = 1.5;
+  // Motion blur: decoding fails progressively when the blur spans 1.3 to 2.2 bit cells,
+  // fitted to the image mode (decimate 1.5; each tag blurred by its own image motion) on
+  // followed walks at 1.0 and 1.5 m/s: relative to its 97.6 % below one cell it detects 90 % at
+  // 1.0-1.25 cells, 84 % at 1.25-1.5, 75 % at 1.5-1.75, 39 % at 1.75-2.0, 10 % at 2.0-2.25
+  // and none beyond, 50 % at 1.80 cells (sensing_fit_test.cpp). 1.5-2.2 at decimate 2; an
+  // estimate of 0.7 to 1.5 cells until 2026-12, when the image mode still blurred tags by
+  // the camera's motion.
+  double blur_fail_start_cells = 1.3;
   double blur_fail_full_cells = 2.2;
   double drop_rate = 0.002;     // frames lost on the USB link (isochronous drops): estimate
   double false_rate = 0.003;    // frames with one false or misplaced detection (0.1-1 %)

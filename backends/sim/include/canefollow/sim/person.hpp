@@ -8,7 +8,9 @@
 // - Stride phase advances at the cadence of the current walking speed. Each leg: stance
 //   (ankle fixed in the world at its foothold, shank rotating about it), swing (ankle on a
 //   minimum-jerk path from the old foothold to the next, planned at toe-off half a step
-//   length ahead of where the pelvis will be at heel strike, step width apart).
+//   length ahead of where the pelvis will be at heel strike, step width apart). The shank's
+//   angle is not prescribed: the knee is where a rigid thigh and shank put it between the hip
+//   (riding the centre of mass's vertical excursion) and the ankle.
 // - Starting: from standing with the feet side by side, the speed rises over about one
 //   step and the right leg swings first. Stopping: the speed falls to zero over about one
 //   step; the remaining steps land at the stopping point so the feet end side by side.
@@ -33,6 +35,9 @@ struct LegState {
   Pose3 X_world_leg = Pose3::Identity();  // at the attachment on the calf axis
   Vec3 p_world_ankle = Vec3::Zero();
   Vec3 p_world_knee = Vec3::Zero();
+  // The hip of the leg's sagittal chain: the pelvis point at hip height (the frontal plane,
+  // hip width against step width, is neglected).
+  Vec3 p_world_hip = Vec3::Zero();
   double shank_angle_rad = 0.0;  // sagittal, + when the ankle is ahead of the knee
   double foot_pitch_rad = 0.0;   // heel rise about the forefoot in late stance (+ heel up)
   double ground_z_m = 0.0;       // floor height under the leg
@@ -99,6 +104,10 @@ class Person {
   /// with its velocity; `walking` scales the rise (0 when standing).
   void stance_ankle(const Foot& f, double lp, double walking, Vec3& p_ankle, Vec3& v_ankle,
                     double& pitch_rad) const;
+  /// Sagittal shank angle (+ when the ankle is ahead of the knee) of the hip-knee-ankle chain
+  /// with the hip at `p_world_hip` (horizontal) and `z_world_hip`, walking along `fwd`.
+  double shank_angle_from_hip(const Vec3& p_world_ankle, double z_world_hip,
+                              const Vec2& p_world_hip, const Vec2& fwd) const;
   void plan_swing(int leg);
   void land(int leg);
   void update_state();

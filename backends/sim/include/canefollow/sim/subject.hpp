@@ -33,7 +33,7 @@ struct Subject {
 
   // Individual gait traits (seeded per subject, fixed across trials).
   double walk_ratio_m_per_spm = 0.0;  // step length / cadence, m per (steps/min)
-  double shank_range_factor = 1.0;    // scales the shank's sagittal excursion
+  double shank_range_factor = 1.0;    // scales the toe-off lean (the heel rise)
   double sway_factor = 1.0;           // scales the pelvis' lateral sway
   // Step-to-step variability (drawn with the trial's seed at every step).
   double step_length_cv = 0.025;   // coefficient of variation of step length

@@ -47,11 +47,13 @@ struct TagsConfig {
 };
 
 struct DetectorConfig {
-  // apriltag quad_decimate. 2 (the library's own default) finds the quads at half resolution
-  // and refines the edges at full resolution: in image mode three times faster than 1 with the
-  // same detection rate and estimate (6 s walk: 57/85 % of ticks per leg and 5.2 cm vs
-  // 62/84 % and 5.2 cm), which four cameras at 120 Hz need. `canefollow detect` defaults to 1.
-  double decimate = 2.0;
+  // apriltag quad_decimate: quads are found in the image decimated by this factor, the edges
+  // refined at full resolution. The far calf's tags are 15-20 px wide at 0.6-0.8 m from the
+  // front camera: at 2 (the library's default) the image mode detected the far leg on 76.1 %
+  // and 74.4 % of the ticks of an 8.5 s walk (seeds 1, 2), at 1.5 on 84.0 % and 82.2 % (raw
+  // estimate 0.73 / 0.55 cm -> 0.49 / 0.47 cm), for about 1.4 times the image mode's time
+  // (44 s -> 63 s for the walk, rendering included). `canefollow detect` defaults to 1.
+  double decimate = 1.5;
   double blur_sigma = 0.0;   // apriltag quad_sigma
   int threads = 1;           // apriltag nthreads
   bool refine_edges = true;  // apriltag refine_edges
