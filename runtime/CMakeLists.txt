@@ -2,3 +2,4 @@ cf_library(runtime SOURCES src/clock.cpp src/following_loop.cpp src/tick_aligner
   DEPS canefollow::seam canefollow::config canefollow::perception canefollow::fusion
        canefollow::control canefollow::kinematics)
 cf_test(runtime_tick_aligner_test SOURCES test/tick_aligner_test.cpp DEPS canefollow::runtime)
+cf_test(runtime_following_loop_test SOURCES test/following_loop_test.cpp DEPS canefollow::runtime)

@@ -68,7 +68,11 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   if (use_tracker_) {
     if (newest_capture_s >= 0.0 && is_finite(fused.P_ankles_raw) &&
         (fused.leg(Leg::kLeft).n_used > 0 || fused.leg(Leg::kRight).n_used > 0)) {
-      tracker_.update(t_estimate_s, compose(X_odom_body_capture, fused.P_ankles_raw));
+      // The heading follows only fixes that constrain it once it has had one (a single tag's
+      // ambiguous yaw drifts with the robot's own turn in the opposite sense; seen: 2.2 rad/s
+      // beside a standing user at the end of a trial).
+      tracker_.update(t_estimate_s, compose(X_odom_body_capture, fused.P_ankles_raw),
+                      fused.yaw_observed);
     }
     const double nan = std::nan("");
     est = {nan, nan, nan};

@@ -205,6 +205,17 @@ bool LegFusion::fuse_leg_measurement(Leg leg, const LegTick& tick, std::span<con
   return true;
 }
 
+bool LegFusion::yaw_observable(const LegTick& tick) const {
+  const auto& records = out_.detections;
+  for (int k = 1; k < tick.n; ++k) {
+    const DetectionRecord& a = records[static_cast<std::size_t>(tick.records[0])];
+    const DetectionRecord& b =
+        records[static_cast<std::size_t>(tick.records[static_cast<std::size_t>(k)])];
+    if (a.camera != b.camera || a.tag_id != b.tag_id) return true;
+  }
+  return false;
+}
+
 const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses,
                                       const Pose2* X_odom_body) {
   out_.t_s = t_s;
@@ -371,6 +382,9 @@ const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses
       e.z = r.source == LegSource::kLost ? kNaNPose : r.z;
     }
   }
+
+  out_.yaw_observed =
+      (have_fix[0] && yaw_observable(ticks[0])) || (have_fix[1] && yaw_observable(ticks[1]));
 
   // Eq. 11: the point-foot model, P_hc = (z_l + z_r) / 2.
   const Pose2& zl = legs[0].z;

@@ -17,6 +17,7 @@ void PersonTracker::reset() noexcept {
   fix_head_ = fix_count_ = 0;
   gated_in_a_row_ = 0;
   have_yaw_ = false;
+  yaw_from_observed_ = false;
   heading_rate_radps_ = 0.0;
 }
 
@@ -60,7 +61,7 @@ bool PersonTracker::recent_fixes_still(double t_s, const Eigen::Vector2d& z) con
   return covers_window;
 }
 
-bool PersonTracker::update(double t_s, const Pose2& z) noexcept {
+bool PersonTracker::update(double t_s, const Pose2& z, bool yaw_observed) noexcept {
   if (!std::isfinite(z.x) || !std::isfinite(z.y) || !std::isfinite(t_s)) return false;
   const Eigen::Vector2d zp(z.x, z.y);
   standing_ = initialised_ && recent_fixes_still(t_s, zp);
@@ -77,6 +78,7 @@ bool PersonTracker::update(double t_s, const Pose2& z) noexcept {
     if (std::isfinite(z.theta)) {
       yaw_lp_rad_ = z.theta;
       have_yaw_ = true;
+      yaw_from_observed_ = yaw_observed;
     }
     heading_prev_rad_ = heading();
     heading_rate_radps_ = 0.0;
@@ -111,16 +113,23 @@ bool PersonTracker::update(double t_s, const Pose2& z) noexcept {
     x_.head<2>() += a * (zp - x_.head<2>());
     x_.tail<2>() *= 1.0 - a;
   }
-  if (std::isfinite(z.theta) && dt > 0.0) {
-    if (!have_yaw_) {
+  // The calf yaw: a single tag's ambiguous yaw (it drifts opposite to the robot's own turn, so
+  // turning after it beside a standing user feeds the drift) only until an observed one.
+  bool yaw_replaced = false;
+  if (std::isfinite(z.theta) && dt > 0.0 && (yaw_observed || !yaw_from_observed_)) {
+    if (!have_yaw_ || (yaw_observed && !yaw_from_observed_)) {
       yaw_lp_rad_ = z.theta;
       have_yaw_ = true;
+      yaw_replaced = true;
     } else {
       const double a = 1.0 - std::exp(-dt / cfg_.yaw_tau_s);
       yaw_lp_rad_ = wrap_angle(yaw_lp_rad_ + a * wrap_angle(z.theta - yaw_lp_rad_));
     }
+    yaw_from_observed_ = yaw_from_observed_ || yaw_observed;
   }
-  if (dt > 0.0) {
+  if (dt > 0.0 && yaw_replaced) {
+    heading_prev_rad_ = heading();  // a replaced yaw is not a turn
+  } else if (dt > 0.0) {
     const double h = heading();
     const double rate = wrap_angle(h - heading_prev_rad_) / dt;
     const double a = 1.0 - std::exp(-dt / cfg_.yaw_tau_s);

@@ -340,6 +340,49 @@ TEST(LegFusionFlip, TwoUprightSolutionsAreDecidedByThePredictedLegState) {
   EXPECT_LT(position_error_m(out.leg(Leg::kLeft).z, kLeft), 1e-3);
 }
 
+TEST(LegFusionScene, OnlyTwoTagsOrTwoCamerasMakeALegsHeadingObserved) {
+  const Config cfg = config_for(Method::kImproved);
+  const std::vector<TagPose> all = render(cfg, kLeft, kRight, 0.0, nullptr);
+  // The scene has, for some leg, two detections of different tags or cameras.
+  const TagPose* first = nullptr;
+  const TagPose* other_tag_or_camera = nullptr;
+  const TagPose* same_tag_other_camera = nullptr;
+  for (const TagPose& a : all) {
+    for (const TagPose& b : all) {
+      if (&a == &b || assign_tag(a.detection.tag_id, cfg.tags).leg !=
+                          assign_tag(b.detection.tag_id, cfg.tags).leg)
+        continue;
+      first = &a;
+      other_tag_or_camera = &b;
+      if (a.detection.tag_id == b.detection.tag_id) same_tag_other_camera = &b;
+    }
+  }
+  ASSERT_NE(first, nullptr);
+  {
+    LegFusion fusion(cfg);
+    const std::vector<TagPose> one{*first};
+    const FusionOutput& out = fusion.update(0.0, one);
+    EXPECT_GT(out.leg(assign_tag(first->detection.tag_id, cfg.tags).leg).n_used, 0);
+    EXPECT_FALSE(out.yaw_observed);  // one tag, one camera: the planar ambiguity
+  }
+  {
+    LegFusion fusion(cfg);
+    const std::vector<TagPose> two{*first, *other_tag_or_camera};
+    EXPECT_TRUE(fusion.update(0.0, two).yaw_observed);
+  }
+  if (same_tag_other_camera != nullptr) {
+    LegFusion fusion(cfg);
+    const std::vector<TagPose> two{*first, *same_tag_other_camera};
+    EXPECT_TRUE(fusion.update(0.0, two).yaw_observed);
+  }
+  {
+    // The same tag twice from one camera (two frames in one tick) is still one view.
+    LegFusion fusion(cfg);
+    const std::vector<TagPose> twice{*first, *first};
+    EXPECT_FALSE(fusion.update(0.0, twice).yaw_observed);
+  }
+}
+
 TEST(LegFusionAngles, NearPiTheCircularMeanIsRightAndTheArithmeticWrong) {
   // Two detections of the left leg at 179 deg and -179 deg (true mean 180 deg; arithmetic 0),
   // and the right leg at -179 deg: the eq. 11 midpoint is about 180 deg (arithmetic: -89.5).

@@ -47,6 +47,11 @@ struct FusionOutput {
   Pose2 P_ankles_raw;    // P_hc_raw moved to the ankles' midpoint (track_ankles; else = P_hc_raw)
   Pose2 P_hc_filtered;   // Butterworth low-pass of P_hc_raw (theta unwrapped first)
   Vec3 person_velocity;  // body frame [vx, vy, omega] (m/s, rad/s); NaN when unknown
+  // This tick brought a leg fix that constrains the leg's heading: two tags of its attachment
+  // or one tag from two cameras. One tag seen by one camera does not: near a frontal view the
+  // planar pose ambiguity leaves its orientation free by tens of degrees at sub-pixel
+  // reprojection error.
+  bool yaw_observed = false;
   bool valid() const { return is_finite(P_hc_filtered); }
   const LegEstimate& leg(Leg l) const { return legs[static_cast<std::size_t>(l)]; }
 };
@@ -97,6 +102,10 @@ class LegFusion {
   /// (body frame, pointing up the calf) of that fix.
   bool fuse_leg_measurement(Leg leg, const LegTick& tick, std::span<const TagPose> poses, Pose2& z,
                             Vec3& calf_axis);
+  /// True when the tick's detections of a leg constrain its heading: two tags of the
+  /// attachment (not coplanar) or one tag from two cameras. One tag seen by one camera does
+  /// not (the planar pose ambiguity).
+  bool yaw_observable(const LegTick& tick) const;
   CornerSet corners_;
 
   Config cfg_;

@@ -23,7 +23,10 @@ class PersonTracker {
 
   /// A fix of the point-foot pose in the odom frame at t_s (theta: the legs' mean yaw, may be
   /// NaN). Returns false when the fix was rejected by the gate. Timestamps must not decrease.
-  bool update(double t_s, const Pose2& phc_odom) noexcept;
+  /// `yaw_observed` false: theta comes from fixes that do not constrain it (one tag seen by one
+  /// camera, FusionOutput::yaw_observed); it is used only until the first observed one, after
+  /// which the calf yaw follows observed fixes alone.
+  bool update(double t_s, const Pose2& phc_odom, bool yaw_observed = true) noexcept;
   /// The estimate predicted to t_s (no state change): position, heading.
   Pose2 pose_at(double t_s) const noexcept;
   /// Ground velocity in the odom frame (m/s) and the heading's rate (rad/s).
@@ -50,7 +53,8 @@ class PersonTracker {
   Eigen::Matrix4d P_ = Eigen::Matrix4d::Identity();
   int gated_in_a_row_ = 0;
   bool have_yaw_ = false;
-  double yaw_lp_rad_ = 0.0;  // low-passed calf yaw
+  bool yaw_from_observed_ = false;  // yaw_lp_rad_ has had an observed fix
+  double yaw_lp_rad_ = 0.0;         // low-passed calf yaw
   double heading_prev_rad_ = 0.0;
   double heading_rate_radps_ = 0.0;  // low-passed
   bool standing_ = false;
