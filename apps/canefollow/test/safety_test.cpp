@@ -87,18 +87,30 @@ double mean_abs(const Csv& log, const std::string& column, double t0, double t1)
   return range_over(log, v, t0, t1).mean;
 }
 
-/// During a controlled stop the commanded speed never rises, and falls by at most
-/// decel * dt per tick (vector change within decel too).
+/// During a controlled stop the commanded speed falls by at most decel * dt per tick (vector
+/// change within decel too) and never rises, except while the jerk limit turns round an
+/// acceleration the stop began with: a0 / J seconds, by at most a0^2 / (2 J) (a0 = 4 m/s^2,
+/// J = 60 m/s^3: 67 ms and 0.13 m/s).
 void expect_ramp_down(const Trial& t, const std::vector<std::size_t>& rows, double decel_mps2) {
   ASSERT_FALSE(rows.empty());
   const std::vector<double> v = commanded_speed(t.log);
   const std::vector<double> a = commanded_accel(t.log, t.cfg.dt_s());
   const double dt = t.cfg.dt_s();
+  ASSERT_GT(rows.front(), 0u);
+  const double jerk = t.cfg.limits.max_jerk_mps3;
+  const double a0 = a[rows.front() - 1];
+  const double v0 = v[rows.front() - 1];
+  const double t0 = t.log.num(rows.front(), "t_s");
   for (std::size_t i : rows) {
     ASSERT_GT(i, 0u);
     // Tolerances of 1e-6: the log holds 9 significant digits (%.9g).
-    EXPECT_LE(v[i], v[i - 1] + 1e-6)
-        << "commanded speed rises during the stop at t = " << t.log.num(i, "t_s");
+    if (t.log.num(i, "t_s") - t0 < a0 / jerk + dt) {
+      EXPECT_LE(v[i], v0 + a0 * a0 / (2.0 * jerk) + 1e-6)
+          << "commanded speed rises beyond the jerk limit's at t = " << t.log.num(i, "t_s");
+    } else {
+      EXPECT_LE(v[i], v[i - 1] + 1e-6)
+          << "commanded speed rises during the stop at t = " << t.log.num(i, "t_s");
+    }
     EXPECT_LE(v[i - 1] - v[i], decel_mps2 * dt + 1e-6) << "at t = " << t.log.num(i, "t_s");
     EXPECT_LE(a[i], decel_mps2 + 1e-6) << "at t = " << t.log.num(i, "t_s");
   }
