@@ -2,8 +2,8 @@
 // same short walk with rendered images and the real detector, and with projected corners,
 // detects each leg on at least 80 % of the ticks and estimates the point-foot pose within
 // 1 cm on average (issue 4), with errors of the same order in both modes. Image mode runs at
-// ~0.2x real time here (about 55 s of one core for the 8.5 s walk): this target is labelled
-// "slow".
+// about 0.13x real time here (about 65 s of one core for the 8.5 s walk): this target is
+// labelled "slow".
 #include <gtest/gtest.h>
 
 #include "canefollow/config/config.hpp"
@@ -29,8 +29,10 @@ TEST(ImageMode, DetectsEachLegOnFourFifthsOfTheTicksAndEstimatesWithinACentimetr
   ASSERT_EQ(image.sensing, "image");
   ASSERT_EQ(geometric.sensing, "geometric");
   ASSERT_EQ(image.frames, geometric.frames);
-  // Measured (seed 1): left 0.820 image, 0.834 geometric; right 0.976 and 0.987; raw
-  // estimate 0.60 cm and 0.51 cm. (Seed 2: image 0.803, 0.945, 0.51 cm.) While the person
+  // Measured (seed 1): left 0.840 image, 0.813 geometric; right 0.994 and 0.985; raw
+  // estimate 0.49 cm and 0.52 cm. (Seed 2: image 0.822, 0.964, 0.47 cm; geometric 0.810,
+  // 0.984, 0.56 cm. With quad_decimate 2 the image mode saw the far leg on 0.761 and 0.744:
+  // its tags are 15-20 px wide at 0.6-0.8 m from the front camera.) While the person
   // stands the far leg's tags face the near calf and no camera sees them, so the walk stands
   // only 0.5 s; a longer stand (`straight`: 2 s) takes the far leg's share under 80 %.
   for (const TrialResult* r : {&image, &geometric}) {
