@@ -164,7 +164,9 @@ class TrialObserver final : public TickObserver {
     const double speed = std::hypot(cmd.cmd_body.vx_mps, cmd.cmd_body.vy_mps);
     max_speed_ = std::max(max_speed_, speed);
     max_wz_ = std::max(max_wz_, std::abs(cmd.cmd_body.wz_radps));
-    if (have_prev_cmd_) {
+    // A cut (e-stop, fault, lost link: the wheels disabled, the microcontroller brakes them)
+    // is not a commanded acceleration: only steps to an enabled command count.
+    if (have_prev_cmd_ && cmd.enable) {
       const double dt = rec.t_s - t_prev_;
       if (dt > 0.0) {
         const double a = std::hypot(cmd.cmd_body.vx_mps - prev_cmd_.vx_mps,

@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <csignal>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "canefollow/config/config.hpp"
 #include "e2e_util.hpp"
 #include "mcu_process.hpp"
 
@@ -35,6 +38,31 @@ TEST(SerialTrial, CommandsReachTheMcuUncorruptedAndThePersonIsFollowed) {
   EXPECT_LT(s["tracking"]["xy_mean_m"].number, 0.10);
   // Paced in real time.
   EXPECT_GT(s["timing"]["wall_s"].number, 10.0);
+}
+
+TEST(SerialTrial, ARemoteStopCutsTheWheelsAndIsNotACommandedAcceleration) {
+  test::McuProcess mcu({"--quiet"});
+  ASSERT_FALSE(mcu.path().empty()) << "canefollow-mcu --pty printed no path";
+  const auto dir = fresh_dir("serial_estop");
+  // The remote e-stop (SIGUSR1 to canefollow-mcu) 5 s in, while the robot follows at walking
+  // speed: the loop cuts the command at once (the microcontroller brakes the wheels), so the
+  // logged command drops from about 1 m/s to 0 in one tick. That step is not an acceleration
+  // the limits bound: summary.json's max_accel_mps2 counts steps to enabled commands only
+  // (it read 110 m/s^2 before).
+  std::thread estop([&mcu] {
+    std::this_thread::sleep_for(std::chrono::seconds(5));
+    mcu.signal(SIGUSR1);
+  });
+  const RunResult r = run_canefollow(
+      "sim --base serial:" + mcu.path() + " --duration 7 --quiet --no-figures --out trial", dir);
+  estop.join();
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json s = Json::parse(read_text(dir / "trial" / "summary.json"));
+  bool estopped = false;
+  for (const Json& e : s["safety"]["events"].items) estopped = estopped || e["to"].text == "estop";
+  ASSERT_TRUE(estopped) << read_text(dir / "trial" / "summary.json");
+  EXPECT_GT(s["safety"]["max_speed_mps"].number, 0.5);
+  EXPECT_LE(s["safety"]["max_accel_mps2"].number, default_config().limits.max_accel_mps2 + 1e-9);
 }
 
 }  // namespace
