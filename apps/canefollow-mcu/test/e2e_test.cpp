@@ -134,8 +134,11 @@ void watchdog_trip(std::uint16_t timeout_ms) {
       "at rest (< 0.1 rad/s) %.1f ms after the trip\n",
       timeout_ms, trip_ms, rest_ms);
   // Trips at timeout_ms; seen by the host one STATUS later (4 ms at 250 Hz) plus the 2 ms
-  // tick and the pty; 15 ms of slack for a loaded machine.
-  EXPECT_GE(trip_ms, timeout_ms - 1.0);
+  // tick and the pty; 15 ms of slack for a loaded machine. Early by up to a late wake: the
+  // host process runs the firmware's 2 ms ticks with catch-up after a late wake, so a command
+  // that arrived during the wake is read on a catch-up tick whose simulated time is earlier
+  // (seen once in a CI run under load: 98.3 ms for 100); 5 ms allows that, one tick is 2.
+  EXPECT_GE(trip_ms, timeout_ms - 5.0);
   EXPECT_LE(trip_ms, timeout_ms + 20.0);
   EXPECT_LE(rest_ms, 200.0);  // from full speed within 200 ms (protocol.md)
   EXPECT_TRUE(host.base_.read(host.now()).watchdog_tripped);  // stays until enable
