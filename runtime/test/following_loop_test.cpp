@@ -8,59 +8,29 @@
 #include <cmath>
 #include <vector>
 
-#include "canefollow/fusion/tag_to_leg.hpp"
-#include "canefollow/perception/pose.hpp"
+#include "synthetic_tags.hpp"
 
 namespace canefollow {
 namespace {
 
-// Detections of one leg's tags as the config's cameras see them: corners projected with the
-// camera's intrinsics, kept when the tag faces the camera within 70 deg and lies in the image.
+// One leg's synthetic detections (test::synthetic_leg_detections) as camera frames captured
+// at t_capture_s, optionally from one camera and of one tag id only.
 void add_leg_detections(const Config& cfg, Leg leg, const Pose3& X_body_leg, double t_capture_s,
                         std::vector<CameraFrame>& frames, int only_camera = -1,
-                        int only_slot = -1) {
-  const std::vector<int>& ids = leg == Leg::kLeft ? cfg.tags.left_ids : cfg.tags.right_ids;
-  const std::array<Vec3, 4> corners = tag_object_corners(cfg.tags.size_m);
-  for (int slot = 0; slot < 2; ++slot) {
-    if (only_slot >= 0 && slot != only_slot) continue;
-    const Pose3 X_body_tag =
-        X_body_leg * X_tag_leg(slot == 0 ? TagSlot::kFirst : TagSlot::kSecond,
-                               cfg.side == Side::kLeft, cfg.person.calf_radius_m,
-                               cfg.attachment.l_t_m, cfg.attachment.d_t_m)
-                         .inverse();
-    for (int cam = 0; cam < static_cast<int>(cfg.cameras.size()); ++cam) {
-      if (only_camera >= 0 && cam != only_camera) continue;
-      const CameraConfig& c = cfg.cameras[static_cast<std::size_t>(cam)];
-      const Pose3 X_cam_tag = c.X_body_cam().inverse() * X_body_tag;
-      const Vec3 to_camera = -X_cam_tag.translation().normalized();
-      if (X_cam_tag.translation().z() <= 0.0 ||
-          (-X_cam_tag.linear().col(2)).dot(to_camera) < std::cos(deg_to_rad(70.0)))
-        continue;
-      std::vector<Vec3> p_cam;
-      for (const Vec3& q : corners) p_cam.push_back(X_cam_tag * q);
-      const std::vector<Vec2> px = project_to_pixels(p_cam, c);
-      TagDetection d;
-      d.camera = cam;
-      d.tag_id = ids[static_cast<std::size_t>(slot)];
-      d.decision_margin = 80.0;
-      bool inside = true;
-      for (std::size_t i = 0; i < 4; ++i) {
-        d.corners_px[i] = px[i];
-        inside = inside && px[i].allFinite() && px[i].x() >= 0 && px[i].y() >= 0 &&
-                 px[i].x() < c.width && px[i].y() < c.height;
-      }
-      if (!inside) continue;
-      d.center_px = 0.25 * (d.corners_px[0] + d.corners_px[1] + d.corners_px[2] + d.corners_px[3]);
-      CameraFrame* frame = nullptr;
-      for (CameraFrame& f : frames) {
-        if (f.camera == cam) frame = &f;
-      }
-      if (frame == nullptr) {
-        frames.push_back(CameraFrame{cam, t_capture_s, false, {}, {}});
-        frame = &frames.back();
-      }
-      frame->detections.push_back(d);
+                        int only_tag_id = -1) {
+  for (const TagDetection& d : test::synthetic_leg_detections(cfg, leg, X_body_leg)) {
+    if ((only_camera >= 0 && d.camera != only_camera) ||
+        (only_tag_id >= 0 && d.tag_id != only_tag_id))
+      continue;
+    CameraFrame* frame = nullptr;
+    for (CameraFrame& f : frames) {
+      if (f.camera == d.camera) frame = &f;
     }
+    if (frame == nullptr) {
+      frames.push_back(CameraFrame{d.camera, t_capture_s, false, {}, {}});
+      frame = &frames.back();
+    }
+    frame->detections.push_back(d);
   }
 }
 
@@ -104,7 +74,7 @@ TEST(FollowingLoop, ASingleTagsDriftingYawDoesNotTurnTheRobotBesideAStandingUser
       // (the logged drift was -25 deg in 0.1 s, then -80 deg in 0.8 s) while the leg stands.
       const double yaw = yaw_right + deg_to_rad(-20.0) * (t - 2.0);
       add_leg_detections(cfg, Leg::kRight, pose_from_xyz_rpy(p_body_right, Vec3(0.0, 0.0, yaw)),
-                         t_capture, frames, 0, 0);
+                         t_capture, frames, 0, cfg.tags.right_ids[0]);
     }
     const TickRecord& r = loop.tick(t, frames, still_base(t));
     ASSERT_NE(r.command, nullptr);

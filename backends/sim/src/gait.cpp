@@ -69,8 +69,8 @@ GaitParameters gait_parameters(const Subject& subject, double speed_mps) {
   g.step_width_m = subject.step_width_m;
   const double k =
       subject.shank_range_factor * std::pow(v / kShankRefSpeedMps, kShankSpeedExponent);
-  g.shank_back_rad = deg_to_rad(kShankBackRefDeg) * k;
-  g.toe_off_foot_pitch_rad = -g.shank_back_rad + deg_to_rad(kToeOffPlantarflexionDeg);
+  const double shank_back_rad = deg_to_rad(kShankBackRefDeg) * k;  // negative: foot behind
+  g.toe_off_foot_pitch_rad = -shank_back_rad + deg_to_rad(kToeOffPlantarflexionDeg);
   const double u = std::clamp((v - kSwaySlowMps) / (kSwayFastMps - kSwaySlowMps), -0.5, 1.5);
   g.sway_amplitude_m =
       subject.sway_factor * std::max(0.01, kSwayAtSlowM + u * (kSwayAtFastM - kSwayAtSlowM));

@@ -115,8 +115,8 @@ void Person::stance_ankle(const Foot& f, double lp, double walking, Vec3& p_ankl
   pitch_rad = phi;
 }
 
-double Person::shank_angle_from_hip(const Vec3& p_world_ankle, double z_world_hip,
-                                    const Vec2& p_world_hip, const Vec2& fwd) const {
+double Person::shank_angle_from_hip(const Vec3& p_world_ankle, const Vec3& p_world_hip,
+                                    const Vec2& fwd) const {
   // Sagittal two-link chain hip - knee - ankle with the knee in front of the hip-ankle line
   // (thigh = leg length - knee height, shank = knee height - ankle height; Winter 2009): the
   // knee is wherever the rigid thigh and shank put it, so the shank's angle follows from
@@ -125,8 +125,8 @@ double Person::shank_angle_from_hip(const Vec3& p_world_ankle, double z_world_hi
   // drop a little lower) leaves the leg straight along the hip-ankle line.
   const double thigh = subject_.leg_length_m - subject_.shank_length_m - subject_.ankle_height_m;
   const double shank = subject_.shank_length_m;
-  const double x_fwd = (p_world_ankle.head<2>() - p_world_hip).dot(fwd);
-  const double z_down = std::max(z_world_hip - p_world_ankle.z(), 1e-6);
+  const double x_fwd = (p_world_ankle.head<2>() - p_world_hip.head<2>()).dot(fwd);
+  const double z_down = std::max(p_world_hip.z() - p_world_ankle.z(), 1e-6);
   const double d = std::hypot(x_fwd, z_down);
   const double line = std::atan2(x_fwd, z_down);  // + when the ankle is ahead of the hip
   if (d >= thigh + shank) return line;
@@ -304,9 +304,10 @@ void Person::update_state() {
   // The hips rise and fall with the centre of mass: at their standing height (the leg straight)
   // at mid-stance, the whole vertical excursion lower in double support, where the centre of
   // mass is fastest (the inverted pendulum, kFastestPhase).
-  const double z_hip = pp.z_m + subject_.leg_length_m -
-                       walking * gait_.vertical_excursion_m * 0.5 *
-                           (1.0 + std::cos(4.0 * kPi * (phase_ - kFastestPhase)));
+  const Vec3 p_world_hip(p.x(), p.y(),
+                         pp.z_m + subject_.leg_length_m -
+                             walking * gait_.vertical_excursion_m * 0.5 *
+                                 (1.0 + std::cos(4.0 * kPi * (phase_ - kFastestPhase))));
   for (int leg = 0; leg < 2; ++leg) {
     const Foot& f = feet_[static_cast<std::size_t>(leg)];
     LegState& ls = st.legs[static_cast<std::size_t>(leg)];
@@ -329,7 +330,7 @@ void Person::update_state() {
       ground_z += min_jerk(u) * (ground_to - ground_z);
     }
     ankle -= belt3;
-    const double alpha = shank_angle_from_hip(ankle, z_hip, p, fwd);
+    const double alpha = shank_angle_from_hip(ankle, p_world_hip, fwd);
     const double yaw_sign = leg == kRight ? 1.0 : -1.0;  // internal rotation in early stance
     const double axial = yaw_sign * walking * gait_.calf_yaw_swing_rad * std::sin(2.0 * kPi * lp);
     // R_world_leg = Rz(h) Ry(-alpha) Rz(axial): z along the calf (tilted back in the walking
@@ -340,7 +341,7 @@ void Person::update_state() {
     const Vec3 z_axis = R.col(2);
     ls.p_world_ankle = ankle;
     ls.p_world_knee = ankle + subject_.shank_length_m * z_axis;
-    ls.p_world_hip = Vec3(p.x(), p.y(), z_hip);
+    ls.p_world_hip = p_world_hip;
     ls.X_world_leg = Pose3::Identity();
     ls.X_world_leg.linear() = R;
     ls.X_world_leg.translation() =

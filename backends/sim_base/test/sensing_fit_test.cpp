@@ -230,8 +230,8 @@ TEST(SensingFit, GeometricBlurLimitMatchesTheImageMode) {
   ASSERT_GT(pairs, 1000);
   // The geometric ramp models the blur's share of the failures only; the image mode also
   // misses some tags for other reasons (oblique views near the limit, occluding edges, noise:
-  // about 10 % of the tags below one cell of blur, where the ramp is 1). Its rates are
-  // compared relative to that baseline.
+  // 2.4 % of the tags below one cell of blur at decimate 1.5, 10 % at 2, where the ramp is 1).
+  // Its rates are compared relative to that baseline.
   int sharp_visible = 0, sharp_detected = 0;
   for (std::size_t b = 0; b < 4; ++b) {  // below 1.0 cell
     sharp_visible += fit.visible[b];

@@ -206,12 +206,13 @@ bool LegFusion::fuse_leg_measurement(Leg leg, const LegTick& tick, std::span<con
 }
 
 bool LegFusion::yaw_observable(const LegTick& tick) const {
+  if (tick.n < 2) return false;
   const auto& records = out_.detections;
+  const DetectionRecord& first = records[static_cast<std::size_t>(tick.records[0])];
   for (int k = 1; k < tick.n; ++k) {
-    const DetectionRecord& a = records[static_cast<std::size_t>(tick.records[0])];
-    const DetectionRecord& b =
+    const DetectionRecord& other =
         records[static_cast<std::size_t>(tick.records[static_cast<std::size_t>(k)])];
-    if (a.camera != b.camera || a.tag_id != b.tag_id) return true;
+    if (other.camera != first.camera || other.tag_id != first.tag_id) return true;
   }
   return false;
 }

@@ -127,13 +127,13 @@ bool PersonTracker::update(double t_s, const Pose2& z, bool yaw_observed) noexce
     }
     yaw_from_observed_ = yaw_from_observed_ || yaw_observed;
   }
-  if (dt > 0.0 && yaw_replaced) {
-    heading_prev_rad_ = heading();  // a replaced yaw is not a turn
-  } else if (dt > 0.0) {
+  if (dt > 0.0) {
     const double h = heading();
-    const double rate = wrap_angle(h - heading_prev_rad_) / dt;
-    const double a = 1.0 - std::exp(-dt / cfg_.yaw_tau_s);
-    heading_rate_radps_ += a * (rate - heading_rate_radps_);
+    if (!yaw_replaced) {  // a replaced yaw is not a turn
+      const double rate = wrap_angle(h - heading_prev_rad_) / dt;
+      const double a = 1.0 - std::exp(-dt / cfg_.yaw_tau_s);
+      heading_rate_radps_ += a * (rate - heading_rate_radps_);
+    }
     heading_prev_rad_ = h;
   }
   return true;

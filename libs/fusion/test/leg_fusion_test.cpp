@@ -10,6 +10,7 @@
 #include <random>
 
 #include "canefollow/perception/pose.hpp"
+#include "synthetic_tags.hpp"
 
 namespace canefollow {
 namespace {
@@ -21,55 +22,22 @@ struct LegPose {
   Pose3 X() const { return pose_from_xyz_rpy(p_body_leg, Vec3(0.0, pitch_rad, yaw_rad)); }
 };
 
-// A tag is seen when it is in front of the camera, faces it within kMaxViewDeg, and all its
-// corners land inside the image.
-constexpr double kMaxViewDeg = 70.0;
-
 std::vector<TagPose> render(const Config& cfg, const LegPose& left, const LegPose& right,
                             double noise_px, std::mt19937* rng, bool see_left = true,
                             bool see_right = true) {
   std::vector<TagPose> poses;
   std::normal_distribution<double> noise(0.0, noise_px);
-  const bool mirrored = cfg.side == Side::kLeft;
-  const std::array<Vec3, 4> corners = tag_object_corners(cfg.tags.size_m);
-  for (int leg = 0; leg < 2; ++leg) {
-    if ((leg == 0 && !see_left) || (leg == 1 && !see_right)) continue;
-    const Pose3 X_body_leg = (leg == 0 ? left : right).X();
-    const std::vector<int>& ids = leg == 0 ? cfg.tags.left_ids : cfg.tags.right_ids;
-    for (int slot = 0; slot < 2; ++slot) {
-      const Pose3 X_body_tag =
-          X_body_leg * X_tag_leg(slot == 0 ? TagSlot::kFirst : TagSlot::kSecond, mirrored,
-                                 cfg.person.calf_radius_m, cfg.attachment.l_t_m,
-                                 cfg.attachment.d_t_m)
-                           .inverse();
-      for (int cam = 0; cam < static_cast<int>(cfg.cameras.size()); ++cam) {
-        const CameraConfig& c = cfg.cameras[static_cast<std::size_t>(cam)];
-        const Pose3 X_cam_tag = c.X_body_cam().inverse() * X_body_tag;
-        const Vec3 to_camera = -X_cam_tag.translation().normalized();
-        const Vec3 outward = -X_cam_tag.linear().col(2);
-        if (X_cam_tag.translation().z() <= 0.0 ||
-            outward.dot(to_camera) < std::cos(deg_to_rad(kMaxViewDeg)))
-          continue;
-        std::vector<Vec3> p_cam;
-        for (const Vec3& q : corners) p_cam.push_back(X_cam_tag * q);
-        const std::vector<Vec2> px = project_to_pixels(p_cam, c);
-        bool inside = true;
-        TagDetection d;
-        d.camera = cam;
-        d.tag_id = ids[static_cast<std::size_t>(slot)];
-        d.decision_margin = 80.0;
-        for (std::size_t i = 0; i < 4; ++i) {
-          Vec2 p = px[i];
-          if (rng != nullptr && noise_px > 0.0) p += Vec2(noise(*rng), noise(*rng));
-          inside = inside && p.allFinite() && p.x() >= 0 && p.y() >= 0 && p.x() < c.width &&
-                   p.y() < c.height;
-          d.corners_px[i] = p;
-        }
-        if (!inside) continue;
-        d.center_px =
-            0.25 * (d.corners_px[0] + d.corners_px[1] + d.corners_px[2] + d.corners_px[3]);
-        poses.push_back(solve_tag_pose(d, c, cfg.tags.size_m));
-      }
+  const bool noisy = rng != nullptr && noise_px > 0.0;
+  const auto corner_noise = [&] {
+    return noisy ? Vec2(noise(*rng), noise(*rng)) : Vec2(Vec2::Zero());
+  };
+  for (const Leg leg : {Leg::kLeft, Leg::kRight}) {
+    if ((leg == Leg::kLeft && !see_left) || (leg == Leg::kRight && !see_right)) continue;
+    const Pose3 X_body_leg = (leg == Leg::kLeft ? left : right).X();
+    for (const TagDetection& d :
+         test::synthetic_leg_detections(cfg, leg, X_body_leg, corner_noise)) {
+      poses.push_back(
+          solve_tag_pose(d, cfg.cameras[static_cast<std::size_t>(d.camera)], cfg.tags.size_m));
     }
   }
   return poses;

@@ -22,15 +22,14 @@ struct GaitParameters {
   double stance_fraction = 0.0;          // of the gait cycle, (64.2 - 3.5 v) %
   double double_support_fraction = 0.0;  // each of the two periods: stance - 0.5
   double step_width_m = 0.0;
-  // The shank's backward lean at toe-off in normal-gait data (negative: foot behind the knee).
-  // It sets the toe-off foot pitch; the simulated shank's angle itself is not prescribed, it
-  // follows from where the hip-knee-ankle chain puts the knee (Person).
-  double shank_back_rad = 0.0;
-  double toe_off_foot_pitch_rad = 0.0;  // heel-up angle of the foot to the floor at toe-off
-  double sway_amplitude_m = 0.0;        // lateral pelvis excursion towards the stance leg
-  double vertical_excursion_m = 0.0;    // peak-to-peak rise and fall of the hips over a step
-  double speed_fluctuation = 0.0;       // fore-aft pelvis speed swing, fraction of the mean
-  double calf_yaw_swing_rad = 0.0;      // amplitude of the calf's axial rotation
+  // Heel-up angle of the foot to the floor at toe-off: the shank's backward lean at toe-off in
+  // normal-gait data plus the ankle's plantarflexion (gait.cpp). The simulated shank's angle
+  // itself is not prescribed; it follows from where the hip-knee-ankle chain puts the knee.
+  double toe_off_foot_pitch_rad = 0.0;
+  double sway_amplitude_m = 0.0;      // lateral pelvis excursion towards the stance leg
+  double vertical_excursion_m = 0.0;  // peak-to-peak rise and fall of the hips over a step
+  double speed_fluctuation = 0.0;     // fore-aft pelvis speed swing, fraction of the mean
+  double calf_yaw_swing_rad = 0.0;    // amplitude of the calf's axial rotation
 };
 
 /// The gait of `subject` at a steady `speed_mps` (> 0; clamped to [0.1, 2.5] m/s, the range

@@ -105,9 +105,9 @@ class Person {
   void stance_ankle(const Foot& f, double lp, double walking, Vec3& p_ankle, Vec3& v_ankle,
                     double& pitch_rad) const;
   /// Sagittal shank angle (+ when the ankle is ahead of the knee) of the hip-knee-ankle chain
-  /// with the hip at `p_world_hip` (horizontal) and `z_world_hip`, walking along `fwd`.
-  double shank_angle_from_hip(const Vec3& p_world_ankle, double z_world_hip,
-                              const Vec2& p_world_hip, const Vec2& fwd) const;
+  /// with the hip at `p_world_hip`, walking along `fwd`.
+  double shank_angle_from_hip(const Vec3& p_world_ankle, const Vec3& p_world_hip,
+                              const Vec2& fwd) const;
   void plan_swing(int leg);
   void land(int leg);
   void update_state();
