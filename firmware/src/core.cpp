@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "canefollow/firmware/ramp.hpp"
+
 namespace canefollow::firmware {
 
 const char* validate(const FirmwareConfig& c) {
@@ -57,14 +59,18 @@ void McuCore::handle(const protocol::Message& m, std::uint64_t now_us) {
 
 void McuCore::handle_wheel_cmd(const protocol::WheelCmd& cmd, std::uint64_t now_us) {
   for (const float w : cmd.w_radps) {
-    if (!std::isfinite(w)) {  // a NaN never reaches the wheels; not a valid command
+    if (!std::isfinite(w)) {
+      // A NaN never reaches the wheels and the command is not valid (it neither feeds the
+      // watchdog nor clears anything), but an e-stop is never lost to a bad number beside it:
+      // the bit latches, and the next step() zeroes the setpoints as for a valid e-stop.
       ++invalid_commands_;
+      if (cmd.estop()) estop_latched_ = true;
       return;
     }
   }
   has_command_ = true;
   last_command_us_ = now_us;
-  timeout_us_ = 1000u * cmd.effective_timeout_ms();
+  timeout_us_ = 1000u * std::min(cmd.effective_timeout_ms(), kMaxCommandTimeoutMs);
   enable_ = cmd.enable();
   for (std::size_t i = 0; i < kNumWheels; ++i) {
     command_radps_[i] =
@@ -106,17 +112,14 @@ void McuCore::step(std::uint64_t now_us) {
     watchdog_tripped_ = true;
   }
 
-  // Setpoints.
-  const float max_step_radps = config_.watchdog_decel_radps2 * dt_s;
-  for (std::size_t i = 0; i < kNumWheels; ++i) {
-    float& sp = setpoint_radps_[i];
-    if (estop_latched_ || motor_fault_ || !enable_) {
-      sp = 0.0f;  // at once; the PI brakes and holds zero
-    } else if (watchdog_tripped_) {
-      sp = sp > 0.0f ? std::max(0.0f, sp - max_step_radps) : std::min(0.0f, sp + max_step_radps);
-    } else {
-      sp = command_radps_[i];
-    }
+  // Setpoints. Under the watchdog all four ramp down by one common factor (ramp.hpp): the
+  // body keeps its direction of motion and turn ratio while it stops.
+  if (estop_latched_ || motor_fault_ || !enable_) {
+    setpoint_radps_.fill(0.0f);  // at once; the PI brakes and holds zero
+  } else if (watchdog_tripped_) {
+    ramp_toward_rest(setpoint_radps_, config_.watchdog_decel_radps2 * dt_s);
+  } else {
+    setpoint_radps_ = command_radps_;
   }
 
   // Velocity loops.

@@ -6,6 +6,7 @@
 
 #include "canefollow/firmware/core.hpp"
 #include "canefollow/firmware/host/simulated_board.hpp"
+#include "canefollow/firmware/ramp.hpp"
 #include "canefollow/protocol/protocol.hpp"
 
 namespace canefollow::firmware {
@@ -173,6 +174,88 @@ TEST(Firmware, TimeoutZeroMeans100Ms) {
   while (!h.board_.core().watchdog_tripped()) h.tick();
   EXPECT_GE(h.now_us_ - last_cmd_us, 100000u);
   EXPECT_LT(h.now_us_ - last_cmd_us, 102000u);
+}
+
+TEST(Firmware, WatchdogTimeoutIsCappedAt500Ms) {
+  // The wire allows timeout_ms up to 65535; one command with 3000 ms once kept the wheels at
+  // 10 rad/s for 3 s. The firmware honours at most kMaxCommandTimeoutMs = 500 ms: the watchdog
+  // trips in [500, 502) ms (checked at each 2 ms tick), not at 3000 ms.
+  static_assert(kMaxCommandTimeoutMs == 500);
+  Harness h;
+  h.run(200000, {10.0f, 10.0f, 10.0f, 10.0f}, kEnable, kCmdPeriodUs, 3000);
+  ASSERT_FALSE(h.board_.core().watchdog_tripped());
+  const std::uint64_t last_cmd_us = h.last_cmd_us_;
+  while (!h.board_.core().watchdog_tripped() && h.now_us_ < last_cmd_us + 4000000) h.tick();
+  ASSERT_TRUE(h.board_.core().watchdog_tripped());
+  EXPECT_GE(h.now_us_ - last_cmd_us, 500000u);
+  EXPECT_LT(h.now_us_ - last_cmd_us, 502000u);
+  // A timeout below the cap is kept as sent.
+  Harness h2;
+  h2.run(200000, {10.0f, 10.0f, 10.0f, 10.0f}, kEnable, kCmdPeriodUs, 499);
+  const std::uint64_t last2_us = h2.last_cmd_us_;
+  while (!h2.board_.core().watchdog_tripped() && h2.now_us_ < last2_us + 4000000) h2.tick();
+  EXPECT_GE(h2.now_us_ - last2_us, 499000u);
+  EXPECT_LT(h2.now_us_ - last2_us, 501000u);
+}
+
+TEST(Firmware, WatchdogRampKeepsTheRatiosBetweenWheelsAndStopsThemOnOneStep) {
+  // A turning robot must not veer while the watchdog stops it: all four setpoints shrink by
+  // one common factor per tick. Expected: at 400 rad/s^2 and 2 ms ticks the largest |setpoint|
+  // (10 rad/s) falls by 0.8 rad/s per tick, the trip tick being the first: after 12 ticks it is
+  // 10 - 12 * 0.8 = 0.4 rad/s, and the 13th (0.4 <= 0.8) sets all four to zero together. A
+  // per-wheel ramp would zero the 2 rad/s wheel on the 3rd tick and the -5 one on the 7th.
+  const std::array<float, 4> w{10.0f, -5.0f, 2.0f, 8.0f};
+  Harness h;
+  h.run(300000, w, kEnable, kCmdPeriodUs);
+  for (std::size_t i = 0; i < 4; ++i) {
+    ASSERT_EQ(h.board_.core().wheel_setpoint_radps(kWheels[i]), w[i]);
+  }
+  while (!h.board_.core().watchdog_tripped()) h.tick();  // the trip tick has ramped once
+  int steps = 1;
+  float expected_largest = 10.0f - 0.8f;
+  while (h.board_.core().wheel_setpoint_radps(kWheels[0]) != 0.0f && steps < 100) {
+    const float sp0 = h.board_.core().wheel_setpoint_radps(kWheels[0]);
+    EXPECT_NEAR(sp0, expected_largest, 1e-4f) << "step " << steps;
+    for (std::size_t i = 1; i < 4; ++i) {
+      const float sp = h.board_.core().wheel_setpoint_radps(kWheels[i]);
+      EXPECT_NE(sp, 0.0f) << "wheel " << i << " stopped before the others, step " << steps;
+      EXPECT_NEAR(sp / sp0, w[i] / w[0], 1e-5f) << "wheel " << i << ", step " << steps;
+    }
+    h.tick();
+    ++steps;
+    expected_largest -= 0.8f;
+  }
+  EXPECT_EQ(steps, 13);
+  for (const Wheel wh : kWheels) EXPECT_EQ(h.board_.core().wheel_setpoint_radps(wh), 0.0f);
+}
+
+TEST(WatchdogRamp, ScalesAllSpeedsByOneFactorUntilRest) {
+  // The pure step shared with the simulator (ramp.hpp), in double as the simulator runs it.
+  std::array<double, 4> w{-3.0, 1.5, 0.0, 6.0};
+  ramp_toward_rest(w, 1.0);  // largest 6 -> 5: factor 5/6
+  EXPECT_DOUBLE_EQ(w[0], -2.5);
+  EXPECT_DOUBLE_EQ(w[1], 1.25);
+  EXPECT_DOUBLE_EQ(w[2], 0.0);
+  EXPECT_DOUBLE_EQ(w[3], 5.0);
+  ramp_toward_rest(w, 5.0);  // largest equal to the step: all at rest
+  EXPECT_EQ(w, (std::array<double, 4>{}));
+  ramp_toward_rest(w, 1.0);  // at rest stays at rest
+  EXPECT_EQ(w, (std::array<double, 4>{}));
+  // A negative step never speeds the wheels up; a zero step holds them.
+  w = {2.0, -1.0, 0.5, 1.0};
+  ramp_toward_rest(w, -1.0);
+  EXPECT_EQ(w, (std::array<double, 4>{2.0, -1.0, 0.5, 1.0}));
+  ramp_toward_rest(w, 0.0);
+  EXPECT_EQ(w, (std::array<double, 4>{2.0, -1.0, 0.5, 1.0}));
+  // Anything non-finite stops all wheels at once.
+  ramp_toward_rest(w, std::nan(""));
+  EXPECT_EQ(w, (std::array<double, 4>{}));
+  w = {2.0, std::nan(""), 0.5, 1.0};
+  ramp_toward_rest(w, 0.1);
+  EXPECT_EQ(w, (std::array<double, 4>{}));
+  std::array<float, 4> f{1.0f, -INFINITY, 0.0f, 0.0f};
+  ramp_toward_rest(f, 0.1f);
+  EXPECT_EQ(f, (std::array<float, 4>{}));
 }
 
 TEST(Firmware, WatchdogFlagStaysUntilACommandWithEnable) {
@@ -347,6 +430,34 @@ TEST(Firmware, NonFiniteWheelCommandIsRejectedAndCounted) {
   h.tick();
   EXPECT_EQ(h.board_.core().rx_errors(), 1u);
   EXPECT_FLOAT_EQ(h.board_.core().wheel_setpoint_radps(Wheel::kRearRight), 5.0f);
+}
+
+TEST(Firmware, EstopBitIsHonouredEvenBesideANonFiniteSpeed) {
+  // An e-stop must never be lost to a bad number beside it: the command is still invalid
+  // (counted, its speeds never applied, it does not feed the watchdog) but its e-stop latches
+  // and the next tick zeroes every setpoint.
+  Harness h;
+  const std::array<float, 4> w{20.0f, 20.0f, 20.0f, 20.0f};
+  h.run(300000, w, kEnable, kCmdPeriodUs);
+  h.send_cmd({30.0f, std::nanf(""), 30.0f, 30.0f}, kEnable | kEstop);
+  EXPECT_TRUE(h.board_.core().estop_active());
+  EXPECT_EQ(h.board_.core().rx_errors(), 1u);
+  h.tick();
+  for (const Wheel wh : kWheels) EXPECT_EQ(h.board_.core().wheel_setpoint_radps(wh), 0.0f);
+  h.run(100000);  // 66 ms to brake from 20 rad/s (RemoteStopLatchesAndClears... above)
+  EXPECT_TRUE(h.last_status_->flags & proto::kStatusFlagEstop);
+  EXPECT_LT(h.max_abs_wheel(), 0.1);
+  // Non-finite e-stops in other places: infinity, and a bare e-stop without enable.
+  Harness h2;
+  h2.run(300000, w, kEnable, kCmdPeriodUs);
+  h2.send_cmd({20.0f, 20.0f, 20.0f, INFINITY}, kEstop);
+  EXPECT_TRUE(h2.board_.core().estop_active());
+  // The bad command's speeds were never taken: a later valid command with enable and the
+  // e-stop clear releases it and the wheels run at that command's speeds, not 30 or inf.
+  h.run(300000, {5.0f, 5.0f, 5.0f, 5.0f}, kEnable, kCmdPeriodUs);
+  EXPECT_FALSE(h.board_.core().estop_active());
+  for (const Wheel wh : kWheels) EXPECT_FLOAT_EQ(h.board_.core().wheel_setpoint_radps(wh), 5.0f);
+  EXPECT_EQ(h.board_.core().rx_errors(), 1u);
 }
 
 TEST(Firmware, MotorFaultSetsFlagAndStopsAllWheels) {

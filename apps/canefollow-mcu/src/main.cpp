@@ -17,7 +17,9 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -147,9 +149,9 @@ struct Options {
   int fault_motor = 0;
   std::optional<double> fault_at_s;
   std::optional<double> fault_clear_at_s;
-  std::vector<float> force_n{0.0f, 0.0f, 0.0f};
+  std::vector<double> force_n{0.0, 0.0, 0.0};  // N; double: 1e300 reads, then is refused
   double corrupt_rate = 0.0;  // probability per transmitted byte of one flipped bit
-  unsigned seed = 1;
+  std::uint32_t seed = 1;
   double tau_ms = 40.0;
   bool quiet = false;
 };
@@ -159,6 +161,27 @@ int bad_option(const std::string& line) {
   return 2;
 }
 
+// Checks a numeric option's text before CLI11 converts it: the whole text a number (a decimal
+// integer if `integer`), finite (no nan, no inf) and in [lo, hi]. A failure reaches
+// bad_option() as one line, "--NAME: TEXT: allowed ALLOWED"; `allowed` also shows in --help.
+CLI::Validator number_in(double lo, double hi, const std::string& allowed, bool integer = false) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const char* begin = text.c_str();
+        const char* end = begin + text.size();
+        char* parsed_end = nullptr;
+        const double v = std::strtod(begin, &parsed_end);
+        bool ok = parsed_end == end && end != begin && std::isfinite(v) && v >= lo && v <= hi;
+        if (ok && integer) {
+          long long i = 0;
+          const auto [p, ec] = std::from_chars(begin, end, i);
+          ok = ec == std::errc{} && p == end;
+        }
+        return ok ? std::string() : text + ": allowed " + allowed;
+      },
+      allowed);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -166,21 +189,36 @@ int main(int argc, char** argv) {
   CLI::App app{
       "canefollow-mcu: the firmware core against simulated motors, speaking the serial protocol "
       "(spec/protocol.md). SIGUSR1 toggles the remote e-stop, SIGUSR2 a fault of --fault-motor."};
+  const std::string times = "0..1e6 s";
   app.add_option("--port", o.port, "serial device path to speak on (e.g. one side of a pty)");
   app.add_flag("--pty", o.pty, "create a pty pair and print the computer's side on stdout");
-  app.add_option("--baud", o.baud, "baud rate of --port")->capture_default_str();
-  app.add_option("--duration", o.duration_s, "stop after S seconds (0: run until a signal)");
-  app.add_option("--remote-stop-at", o.remote_stop_at_s, "press the remote e-stop at S s");
-  app.add_option("--remote-release-at", o.remote_release_at_s, "release it at S s");
-  app.add_option("--fault-motor", o.fault_motor, "motor index 0..3 for fault injection");
-  app.add_option("--fault-at", o.fault_at_s, "the motor reports a fault from S s");
-  app.add_option("--fault-clear-at", o.fault_clear_at_s, "and stops at S s");
-  app.add_option("--force", o.force_n, "handle force FX FY FZ in N")->expected(3);
+  app.add_option("--baud", o.baud, "baud rate of --port")
+      ->capture_default_str()
+      ->check(number_in(1, 1 << 30, canefollow::SerialPort::supported_bauds(), true));
+  app.add_option("--duration", o.duration_s, "stop after S seconds (0: run until a signal)")
+      ->check(number_in(0.0, 1e6, times));
+  app.add_option("--remote-stop-at", o.remote_stop_at_s, "press the remote e-stop at S s")
+      ->check(number_in(0.0, 1e6, times));
+  app.add_option("--remote-release-at", o.remote_release_at_s, "release it at S s")
+      ->check(number_in(0.0, 1e6, times));
+  app.add_option("--fault-motor", o.fault_motor, "motor index for fault injection")
+      ->check(number_in(0, 3, "0..3", true));
+  app.add_option("--fault-at", o.fault_at_s, "the motor reports a fault from S s")
+      ->check(number_in(0.0, 1e6, times));
+  app.add_option("--fault-clear-at", o.fault_clear_at_s, "and stops at S s")
+      ->check(number_in(0.0, 1e6, times));
+  // 2000 N per axis: about 200 kg on the handle, beyond any load a user puts on it.
+  app.add_option("--force", o.force_n, "handle force FX FY FZ in N")
+      ->expected(3)
+      ->check(number_in(-2000.0, 2000.0, "-2000..2000 N for each of FX FY FZ"));
   app.add_option("--corrupt-rate", o.corrupt_rate,
-                 "probability per sent byte of a flipped bit (link fault injection)");
-  app.add_option("--seed", o.seed, "seed of the corruption");
+                 "probability per sent byte of a flipped bit (link fault injection)")
+      ->check(number_in(0.0, 1.0, "0..1"));
+  app.add_option("--seed", o.seed, "seed of the corruption")
+      ->check(number_in(0.0, 4294967295.0, "0..4294967295", true));
   app.add_option("--tau-ms", o.tau_ms, "time constant of the simulated wheels, ms")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(number_in(1.0, 1000.0, "1..1000 ms"));
   app.add_flag("--quiet", o.quiet, "no summary on stderr");
   try {
     app.parse(argc, argv);
@@ -196,24 +234,6 @@ int main(int argc, char** argv) {
   if (!canefollow::SerialPort::baud_supported(o.baud)) {
     return bad_option("--baud " + std::to_string(o.baud) +
                       ": not supported; allowed: " + canefollow::SerialPort::supported_bauds());
-  }
-  if (!(o.duration_s >= 0.0 && o.duration_s <= 1e6)) {
-    return bad_option("--duration " + std::to_string(o.duration_s) + ": allowed 0..1e6 s");
-  }
-  if (o.fault_motor < 0 || o.fault_motor > 3) {
-    return bad_option("--fault-motor " + std::to_string(o.fault_motor) + ": allowed 0..3");
-  }
-  if (!(o.corrupt_rate >= 0.0 && o.corrupt_rate <= 1.0)) {
-    return bad_option("--corrupt-rate " + std::to_string(o.corrupt_rate) + ": allowed 0..1");
-  }
-  if (!(o.tau_ms >= 1.0 && o.tau_ms <= 1000.0)) {
-    return bad_option("--tau-ms " + std::to_string(o.tau_ms) + ": allowed 1..1000 ms");
-  }
-  for (const std::optional<double>* t :
-       {&o.remote_stop_at_s, &o.remote_release_at_s, &o.fault_at_s, &o.fault_clear_at_s}) {
-    if (t->has_value() && !(**t >= 0.0)) {
-      return bad_option("event time " + std::to_string(**t) + ": allowed >= 0 s");
-    }
   }
 
   std::unique_ptr<Link> link;
@@ -241,7 +261,9 @@ int main(int argc, char** argv) {
   canefollow::firmware::host::MotorPlantConfig plant;
   plant.tau_s = o.tau_ms * 1e-3;
   canefollow::firmware::host::SimulatedBoard board(firmware, plant);
-  board.core().set_handle_force_n({o.force_n[0], o.force_n[1], o.force_n[2]});
+  board.core().set_handle_force_n({static_cast<float>(o.force_n[0]),
+                                   static_cast<float>(o.force_n[1]),
+                                   static_cast<float>(o.force_n[2])});
   const auto fault_motor = static_cast<std::size_t>(o.fault_motor);
 
   std::mt19937 rng(o.seed);

@@ -12,9 +12,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "canefollow/backends/serial_base.hpp"
@@ -86,6 +88,73 @@ WheelCommand command(std::array<double, 4> w, bool enable = true, bool estop = f
   c.estop = estop;
   c.timeout_ms = timeout_ms;
   return c;
+}
+
+// canefollow-mcu run to completion with `args`; its exit status and standard error.
+struct McuRun {
+  int status = -1;
+  std::string err;
+};
+McuRun run_mcu(const std::string& args) {
+  const std::string err_path =
+      ::testing::TempDir() + "mcu_options_" + std::to_string(::getpid()) + ".txt";
+  const std::string cmd = std::string("'") + CANEFOLLOW_MCU_BIN + "' " + args + " >/dev/null 2>'" +
+                          err_path + "' </dev/null";
+  const int raw = std::system(cmd.c_str());
+  McuRun r;
+  r.status = (raw != -1 && WIFEXITED(raw)) ? WEXITSTATUS(raw) : -1;
+  if (std::FILE* f = std::fopen(err_path.c_str(), "rb")) {
+    std::array<char, 512> buf{};
+    std::size_t n = 0;
+    while ((n = std::fread(buf.data(), 1, buf.size(), f)) > 0) r.err.append(buf.data(), n);
+    std::fclose(f);
+  }
+  std::remove(err_path.c_str());
+  return r;
+}
+
+TEST(McuOptions, NonFiniteOrOutOfRangeNumbersAreRefusedInOneLine) {
+  // Every numeric option: a NaN, an infinity or a value out of its range is exit 2 with one
+  // line naming the option, the value and the allowed range (`--force nan` was accepted and
+  // reported NaN in STATUS). Refused before any device or pty is opened.
+  std::vector<std::pair<std::string, std::string>> cases{
+      {"--force nan 0 0", "--force: nan: allowed -2000..2000 N for each of FX FY FZ"},
+      {"--force 0 inf 0", "--force: inf: allowed -2000..2000 N for each of FX FY FZ"},
+      {"--force 0 0 -2500", "--force: -2500: allowed -2000..2000 N for each of FX FY FZ"},
+      {"--force 0 0 1e300", "--force: 1e300: allowed -2000..2000 N for each of FX FY FZ"},
+      {"--force 0 0 2500", "--force: 2500: allowed -2000..2000 N for each of FX FY FZ"},
+      {"--duration nan", "--duration: nan: allowed 0..1e6 s"},
+      {"--duration inf", "--duration: inf: allowed 0..1e6 s"},
+      {"--duration -5", "--duration: -5: allowed 0..1e6 s"},
+      {"--remote-stop-at nan", "--remote-stop-at: nan: allowed 0..1e6 s"},
+      {"--remote-release-at 1e7", "--remote-release-at: 1e7: allowed 0..1e6 s"},
+      {"--fault-at inf", "--fault-at: inf: allowed 0..1e6 s"},
+      {"--fault-clear-at -1", "--fault-clear-at: -1: allowed 0..1e6 s"},
+      {"--corrupt-rate nan", "--corrupt-rate: nan: allowed 0..1"},
+      {"--tau-ms inf", "--tau-ms: inf: allowed 1..1000 ms"},
+      {"--tau-ms 0.5", "--tau-ms: 0.5: allowed 1..1000 ms"},
+      {"--seed -1", "--seed: -1: allowed 0..4294967295"},
+      {"--seed 4294967296", "--seed: 4294967296: allowed 0..4294967295"},
+      {"--seed 1.5", "--seed: 1.5: allowed 0..4294967295"},
+      {"--fault-motor nan", "--fault-motor: nan: allowed 0..3"},
+      {"--fault-motor 4", "--fault-motor: 4: allowed 0..3"},
+  };
+  cases.emplace_back("--baud nan", "--baud: nan: allowed " + SerialPort::supported_bauds());
+  cases.emplace_back("--baud 12345",
+                     "--baud 12345: not supported; allowed: " + SerialPort::supported_bauds());
+  for (const auto& [args, message] : cases) {
+    // A short --duration: an option wrongly accepted ends the run (exit 0) instead of hanging.
+    const bool has_duration = args.find("--duration") != std::string::npos;
+    const McuRun r = run_mcu("--pty --quiet " + args + (has_duration ? "" : " --duration 0.02"));
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_EQ(r.err, "canefollow-mcu: " + message + "\n") << args;
+  }
+  // The edges of each range are allowed (a short run that ends by itself).
+  const McuRun ok = run_mcu(
+      "--pty --quiet --duration 0.02 --force -2000 0 2000 --corrupt-rate 1 --seed 4294967295 "
+      "--tau-ms 1000 --fault-motor 3 --fault-at 0 --remote-stop-at 1e6");
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  EXPECT_EQ(ok.err, "");
 }
 
 TEST(McuEndToEnd, CommandedWheelSpeedsAreReached) {

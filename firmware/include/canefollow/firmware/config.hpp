@@ -10,6 +10,11 @@ namespace canefollow::firmware {
 /// The wheels in the wire's order (eq. 12 rows, spec/system.md section 4): w1..w4.
 enum class Wheel : std::uint8_t { kRearRight = 0, kRearLeft = 1, kFrontLeft = 2, kFrontRight = 3 };
 inline constexpr std::size_t kNumWheels = 4;
+
+/// The longest watchdog timeout the firmware honours, ms: a WHEEL_CMD's `timeout_ms` above it
+/// (the wire allows up to 65535) counts as this, so one command can never keep the wheels
+/// turning for longer. The host's `base.command_timeout_ms` refuses values above it.
+inline constexpr std::uint16_t kMaxCommandTimeoutMs = 500;
 constexpr std::size_t index(Wheel w) {
   return static_cast<std::size_t>(w);
 }
