@@ -11,12 +11,21 @@ endif()
 
 option(CANEFOLLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CANEFOLLOW_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The libFuzzer harnesses (fuzz/, docs/fuzzing.md): needs clang; builds only them and the
+# libraries they need (preset `fuzz`), no tests or programs.
+option(CANEFOLLOW_FUZZ "Build only the libFuzzer harnesses of fuzz/ (clang)" OFF)
 
 # Warnings as errors for the project's own code only (third-party headers are SYSTEM).
 set(CANEFOLLOW_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
     -Wnon-virtual-dtor -Wold-style-cast -Woverloaded-virtual -Wnull-dereference -Werror)
 if(CANEFOLLOW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(CANEFOLLOW_FUZZ)
+  # Coverage instrumentation everywhere; the harnesses link libFuzzer (fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -49,6 +58,9 @@ endfunction()
 # cf_test(NAME SOURCES ... DEPS ...): a GoogleTest program registered with CTest.
 function(cf_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  if(CANEFOLLOW_FUZZ)
+    return()  # the fuzz build has only the harnesses' smoke tests
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${CANEFOLLOW_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
@@ -58,6 +70,16 @@ function(cf_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
 
+if(CANEFOLLOW_FUZZ)
+  # The libraries the harnesses need, built only as their dependencies (no tests: cf_test).
+  foreach(dir libs/geometry libs/kinematics libs/protocol libs/perception libs/fusion
+          libs/config backends/seam backends/sim)
+    add_subdirectory(${dir} EXCLUDE_FROM_ALL)
+  endforeach()
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 # Pure algorithm libraries: no I/O.
 add_subdirectory(libs/geometry)
 add_subdirectory(libs/kinematics)
@@ -66,6 +88,7 @@ add_subdirectory(libs/perception)
 add_subdirectory(libs/fusion)
 add_subdirectory(libs/control)
 add_subdirectory(libs/metrics)
+add_subdirectory(libs/mcap)
 # Configuration (YAML in, validated structs out).
 add_subdirectory(libs/config)
 # Firmware core: portable, no heap, no exceptions.

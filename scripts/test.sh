@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Builds the project and runs the whole test suite through CTest: the release preset (every
 # test), then the debug preset with AddressSanitizer and UndefinedBehaviorSanitizer (the unit
-# tests: all but the end-to-end, slow and Python ones). Installs the Debian packages it needs
-# first (as root). Usage: bash scripts/test.sh   (CANEFOLLOW_SKIP_SANITIZERS=1 skips the
-# second stage).
+# tests: all but the end-to-end, slow and Python ones), then the fuzz preset (clang and
+# libFuzzer: a smoke run of each harness of fuzz/, docs/fuzzing.md). Installs the Debian
+# packages it needs first (as root). Usage: bash scripts/test.sh   (CANEFOLLOW_SKIP_SANITIZERS=1
+# skips the second stage, CANEFOLLOW_SKIP_FUZZ=1 the third).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -15,4 +16,9 @@ if [ "${CANEFOLLOW_SKIP_SANITIZERS:-0}" != "1" ]; then
   cmake --preset debug >/dev/null
   cmake --build --preset debug -j "$jobs"
   ctest --preset debug -j "$jobs" -LE "slow|e2e|python|format"
+fi
+if [ "${CANEFOLLOW_SKIP_FUZZ:-0}" != "1" ]; then
+  cmake --preset fuzz >/dev/null
+  cmake --build --preset fuzz -j "$jobs"
+  ctest --preset fuzz -j "$jobs"
 fi

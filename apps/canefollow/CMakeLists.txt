@@ -1,11 +1,15 @@
 # The `canefollow` program: wires the libraries and backends (spec/interfaces.md).
+# The readers of `replay` (pure, standard library only: the fuzz harness compiles them alone).
+add_library(cf_replay_io STATIC replay_io.cpp)
+target_compile_options(cf_replay_io PRIVATE ${CANEFOLLOW_WARNINGS})
+target_include_directories(cf_replay_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(cf_app STATIC sim_trial.cpp trial_output.cpp detect_command.cpp sim_command.cpp
-  experiment_command.cpp run_command.cpp replay_command.cpp)
+  experiment_command.cpp run_command.cpp replay_command.cpp mcap_recorder.cpp)
 target_compile_options(cf_app PRIVATE ${CANEFOLLOW_WARNINGS})
 target_include_directories(cf_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(cf_app PRIVATE CANEFOLLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(cf_app PUBLIC canefollow::runtime canefollow::sim canefollow::sim_base
-  canefollow::serial canefollow::metrics canefollow::config canefollow::perception
+target_link_libraries(cf_app PUBLIC cf_replay_io canefollow::runtime canefollow::sim canefollow::sim_base
+  canefollow::serial canefollow::metrics canefollow::config canefollow::perception canefollow::mcap
   opencv_imgcodecs opencv_videoio CLI11::CLI11 fmt::fmt yaml-cpp Threads::Threads)
 
 add_executable(canefollow main.cpp)
@@ -21,6 +25,25 @@ cf_test(apps_e2e_test
 target_compile_definitions(apps_e2e_test PRIVATE CANEFOLLOW_BIN="$<TARGET_FILE:canefollow>"
   CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
 add_dependencies(apps_e2e_test canefollow)
+# Camera health events and "never acquired" in the program's outputs (a dead camera).
+cf_test(apps_health_test SOURCES test/health_test.cpp DEPS cf_app LABELS e2e)
+target_compile_definitions(apps_health_test PRIVATE CANEFOLLOW_BIN="$<TARGET_FILE:canefollow>"
+  CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
+add_dependencies(apps_health_test canefollow)
+# The fault-injection matrix (docs/scenarios.md's fault events): `canefollow sim` on scenarios
+# the test writes, one row per fault, each checked for its safe state and timing.
+cf_test(apps_fault_test SOURCES test/fault_matrix_test.cpp DEPS cf_app LABELS e2e)
+target_compile_definitions(apps_fault_test PRIVATE CANEFOLLOW_BIN="$<TARGET_FILE:canefollow>"
+  CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
+add_dependencies(apps_fault_test canefollow)
+# The program's inputs and outputs under damage and failure: replay, failed writes, SIGHUP.
+cf_test(apps_io_e2e_test SOURCES test/io_e2e_test.cpp DEPS cf_app LABELS e2e)
+target_compile_definitions(apps_io_e2e_test PRIVATE CANEFOLLOW_BIN="$<TARGET_FILE:canefollow>"
+  CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
+add_dependencies(apps_io_e2e_test canefollow)
+# Unit tests of the program's parts without running it: the replay readers, the output writer.
+cf_test(apps_unit_test SOURCES test/replay_io_test.cpp test/trial_output_test.cpp DEPS cf_app)
+target_compile_definitions(apps_unit_test PRIVATE CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
 cf_test(apps_image_test SOURCES test/image_mode_test.cpp DEPS cf_app LABELS slow)
 target_compile_definitions(apps_image_test PRIVATE CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
 # The simulated trial with its wheels driven over the serial link by canefollow-mcu (real time).
@@ -30,3 +53,33 @@ target_compile_definitions(apps_serial_trial_test PRIVATE CANEFOLLOW_BIN="$<TARG
 add_dependencies(apps_serial_trial_test canefollow canefollow-mcu)
 # The serial trial spawns canefollow-mcu with the MCU tests' helper (mcu_process.hpp).
 target_include_directories(apps_serial_trial_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/canefollow-mcu/test)
+# run.mcap read back by independent readers (tools/mcap-check: @mcap/core and
+# @foxglove/rosmsg2-serialization under Node.js, installed by scripts/setup.sh; docs/mcap.md):
+# a 5 s trial writes it, the checker reads every record and decodes every message (and finds
+# every topic and field the Foxglove layout plots), and damaged copies are refused.
+# `--no-mcap` writes none.
+find_program(CANEFOLLOW_NODE node)
+if(NOT CANEFOLLOW_NODE)
+  set(CANEFOLLOW_NODE node)  # the tests then fail, saying so: scripts/setup.sh installs it
+endif()
+set(CANEFOLLOW_MCAP_DIR ${CANEFOLLOW_E2E_TMP}/mcap)
+set(CANEFOLLOW_MCAP_CHECK ${PROJECT_SOURCE_DIR}/tools/mcap-check)
+add_test(NAME mcap_sim_trial COMMAND canefollow sim --scenario paper-path --duration 5 --quiet
+  --no-figures --out ${CANEFOLLOW_MCAP_DIR}/trial)
+set_tests_properties(mcap_sim_trial PROPERTIES FIXTURES_SETUP mcap_trial LABELS "e2e;node")
+add_test(NAME mcap_node_check COMMAND ${CANEFOLLOW_NODE} ${CANEFOLLOW_MCAP_CHECK}/check.js
+  ${CANEFOLLOW_MCAP_DIR}/trial/run.mcap --sim --min-messages 5000
+  --layout ${PROJECT_SOURCE_DIR}/tools/foxglove/canefollow-layout.json)
+add_test(NAME mcap_node_corrupt COMMAND ${CANEFOLLOW_NODE} ${CANEFOLLOW_MCAP_CHECK}/corrupt_test.js
+  ${CANEFOLLOW_MCAP_DIR}/trial/run.mcap --sim)
+set_tests_properties(mcap_node_check mcap_node_corrupt PROPERTIES FIXTURES_REQUIRED mcap_trial
+  LABELS "e2e;node")
+add_test(NAME mcap_no_mcap_flag COMMAND sh -c
+  "rm -rf '${CANEFOLLOW_MCAP_DIR}/off' && '$<TARGET_FILE:canefollow>' sim --duration 1 --quiet --no-figures --no-mcap --out '${CANEFOLLOW_MCAP_DIR}/off' >/dev/null && test -f '${CANEFOLLOW_MCAP_DIR}/off/log.csv' && test ! -e '${CANEFOLLOW_MCAP_DIR}/off/run.mcap'")
+# A run.mcap that cannot be written (a full disk): exit 1 naming it, the other files kept.
+add_test(NAME mcap_full_disk COMMAND sh -c
+  "d='${CANEFOLLOW_MCAP_DIR}/full' && rm -rf \"$d\" && mkdir -p \"$d\" && ln -s /dev/full \"$d/run.mcap\" && ! '$<TARGET_FILE:canefollow>' sim --duration 1 --quiet --no-figures --out \"$d\" 2>\"$d.err\" >/dev/null && grep -q 'cannot write .*run.mcap: No space left on device' \"$d.err\" && test -f \"$d/summary.json\"")
+# `experiment`: no run.mcap by default (--keep-logs alone), one per trial with --mcap.
+add_test(NAME mcap_experiment_flag COMMAND sh -c
+  "d='${CANEFOLLOW_MCAP_DIR}/exp' && rm -rf \"$d--keep-logs\" \"$d--mcap\" && for f in --keep-logs --mcap; do '$<TARGET_FILE:canefollow>' experiment exp1 $f --trials 1 --duration 0.5 --methods improved --no-figures --quiet --out \"$d$f\" >/dev/null || exit 1; done && test $(find \"$d--keep-logs\" -name log.csv | wc -l) -eq 12 && test $(find \"$d--keep-logs\" -name run.mcap | wc -l) -eq 0 && test $(find \"$d--mcap\" -name run.mcap | wc -l) -eq 12")
+set_tests_properties(mcap_no_mcap_flag mcap_full_disk mcap_experiment_flag PROPERTIES LABELS "e2e")

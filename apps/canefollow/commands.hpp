@@ -19,6 +19,14 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The longest trial, s (--duration): 24 h, as the longest scenario time (docs/scenarios.md).
+inline constexpr double kMaxDurationS = 24.0 * 3600.0;
+/// --duration's check: a number of seconds in (0, kMaxDurationS], the message naming the value.
+CLI::Validator duration_check();
+/// --out's folder, created (with its parents) before anything runs; a folder that cannot be
+/// made is bad input (UsageError naming --out, the path and why).
+void create_out_dir(const std::filesystem::path& dir);
+
 void add_sim_command(CLI::App& app, int& exit_code);
 /// The robot configuration from `path` (or the built-in default when empty), with `method`
 /// (paper | improved, empty: the file's) applied and validated.

@@ -97,6 +97,15 @@ int run_detect(const DetectOptions& options, std::FILE* out, std::FILE* err) {
       status = 2;
       continue;
     }
+    if (!detector_accepts_size(gray.cols, gray.rows, config.decimate)) {
+      const int min_px = min_image_px(config.decimate);
+      fmt::print(err,
+                 "canefollow detect: image '{}' is {}x{} px: too small for --decimate {} "
+                 "(allowed: at least {}x{} px, {} px each way after decimation)\n",
+                 file, gray.cols, gray.rows, config.decimate, min_px, min_px, kMinDecimatedImagePx);
+      status = 2;
+      continue;
+    }
     for (const TagDetection& d : detector.detect(gray, 0)) {
       const auto& p = d.corners_px;
       if (options.json) {

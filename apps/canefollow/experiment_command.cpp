@@ -10,7 +10,9 @@
 #include <fmt/format.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -37,6 +39,7 @@ struct ExperimentOptions {
   bool quiet = false;
   bool no_figures = false;
   bool keep_logs = false;
+  bool mcap = false;  // run.mcap in every trial's folder (implies the folders)
 };
 
 struct Job {
@@ -65,6 +68,11 @@ std::vector<std::string> split(const std::string& s) {
 std::vector<Job> plan(const ExperimentOptions& o) {
   std::vector<Job> jobs;
   const auto methods = split(o.methods);
+  if (methods.empty()) {
+    throw UsageError(fmt::format(
+        "--methods: '{}' names no method; allowed: paper, improved or both, comma-separated",
+        o.methods));
+  }
   for (const auto& m : methods)
     if (m != "paper" && m != "improved")
       throw UsageError(fmt::format("--methods: '{}' is not a method; allowed: paper, improved", m));
@@ -149,6 +157,10 @@ void write_results_csv(const std::filesystem::path& path, const std::vector<Job>
       row(fmt::format("{}-{:g}-{:g}Hz", v.axis, v.amplitude, v.frequency_hz), "velocity", es);
     }
   }
+  out.close();  // the bytes reach the file here: a failure is a failed command (exit 1)
+  if (!out)
+    throw std::runtime_error(
+        fmt::format("cannot write {}: {}", path.string(), std::strerror(errno)));
 }
 
 }  // namespace
@@ -169,12 +181,13 @@ void add_experiment_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--trials", o->trials, "Trials per subject and ground (exp1)")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
-  cmd->add_option("--duration", o->duration_s, "Cut every trial short (s)")
-      ->check(CLI::PositiveNumber);
+  cmd->add_option("--duration", o->duration_s, "Cut every trial short (s, at most 24 h)")
+      ->check(duration_check());
   cmd->add_option("--jobs", o->jobs, "Trials run at once (default: the number of cores)")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--out", o->out, "Output folder (default: a new folder under runs/)");
   cmd->add_flag("--keep-logs", o->keep_logs, "Write every trial's output folder too");
+  cmd->add_flag("--mcap", o->mcap, "Write run.mcap in every trial's folder (implies --keep-logs)");
   cmd->add_flag("--quiet", o->quiet, "No progress");
   cmd->add_flag("--no-figures", o->no_figures, "Skip the analysis figures");
   cmd->callback([o, &exit_code]() {
@@ -183,8 +196,9 @@ void add_experiment_command(CLI::App& app, int& exit_code) {
     const Config improved = load_config_with_method(o->config_path, "improved");
     const std::filesystem::path dir = o->out.empty() ? new_run_dir("runs", "experiment-" + o->name)
                                                      : std::filesystem::path(o->out);
-    std::filesystem::create_directories(dir);
-    if (o->keep_logs) {
+    create_out_dir(dir);
+    for (Job& j : jobs) j.trial.mcap = o->mcap;
+    if (o->keep_logs || o->mcap) {
       for (Job& j : jobs)
         j.trial.out_dir = dir / fmt::format("{}-{}-{}-{}-{}", j.trial.subject, j.trial.ground,
                                             j.trial_index, j.method, j.trial.scenario);

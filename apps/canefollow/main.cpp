@@ -5,11 +5,15 @@
 //   run         the real robot
 //   replay      perception and fusion again over a recorded trial
 // Exit status: 0 done; 2 bad input (one line naming the option or key, the value and what is
-// allowed); 1 a failure while running; 130 after Ctrl-C.
+// allowed); 1 a failure while running (also a write that failed, standard output included);
+// 130 after Ctrl-C, SIGTERM or SIGHUP.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <csignal>
+#include <cstdio>
+#include <cstring>
 #include <exception>
 
 #include "canefollow/config/config_yaml.hpp"
@@ -23,11 +27,24 @@ void on_signal(int) {
   canefollow::g_stop_requested = 1;
 }
 
+/// What was printed reaches standard output's file only when it is flushed: a failure there (a
+/// full disk, an I/O error) fails the command (exit 1, or the status it already has), with
+/// one line on stderr.
+int with_stdout_flushed(int exit_code) {
+  if (std::fflush(stdout) == 0 && std::ferror(stdout) == 0) return exit_code;
+  fmt::print(stderr, "canefollow: error: cannot write the standard output: {}\n",
+             std::strerror(errno));
+  return exit_code != 0 ? exit_code : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A hang-up (the terminal or ssh session closed) stops like SIGTERM: the loop ends at the
+  // next tick and the output folder is closed with its summary.
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);
 
   CLI::App app{"canefollow: close-range human following for a cane-type Mecanum robot"};
   app.require_subcommand(1);
@@ -38,6 +55,20 @@ int main(int argc, char** argv) {
   canefollow::add_experiment_command(app, exit_code);
   canefollow::add_run_command(app, exit_code);
   canefollow::add_replay_command(app, exit_code);
+
+  // CLI11 says only "A subcommand is required" for a word that is none: name it.
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      fmt::print(stderr, "canefollow: '{}' is not a subcommand; allowed: {}\n", argv[1], names);
+      return 2;
+    }
+  }
 
   try {
     app.parse(argc, argv);
@@ -63,6 +94,6 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "canefollow: error: {}\n", e.what());
     return 1;
   }
-  if (canefollow::g_stop_requested != 0 && exit_code == 0) return 130;
-  return exit_code;
+  if (canefollow::g_stop_requested != 0 && exit_code == 0) exit_code = 130;
+  return with_stdout_flushed(exit_code);
 }

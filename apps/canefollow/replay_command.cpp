@@ -6,65 +6,74 @@
 // per tick) and prints the estimation errors where the log holds ground truth.
 #include <fmt/format.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <map>
-#include <sstream>
-#include <unordered_map>
+#include <memory>
+#include <string>
+#include <vector>
 
 #include "canefollow/config/config_yaml.hpp"
 #include "canefollow/metrics/error_stats.hpp"
 #include "canefollow/runtime/following_loop.hpp"
 #include "commands.hpp"
+#include "replay_io.hpp"
 
 namespace canefollow {
 
 namespace {
 
-/// A CSV file with a header, read whole (recorded trials are small enough: ~10 MB).
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  int col(const std::string& name, const std::string& file) const {
-    for (std::size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return static_cast<int>(i);
-    throw UsageError(fmt::format("replay: {} has no column '{}'", file, name));
-  }
-};
+// Recorded trials are read whole; a file beyond this is refused (an hour at 120 Hz is about
+// 0.3 GB of log.csv and 0.9 GB of detections.csv with eight detections per tick).
+constexpr std::uintmax_t kMaxInputBytes = std::uintmax_t{2} << 30;
 
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  std::stringstream ss(line);
-  while (std::getline(ss, cur, ',')) out.push_back(cur);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
+/// The text of one input file: a regular file (a FIFO or a device would block or never end)
+/// of at most kMaxInputBytes.
+std::string read_input(const std::filesystem::path& p) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(p, ec);
+  if (ec || !std::filesystem::exists(status))
+    throw UsageError(fmt::format(
+        "replay: {} not found (a trial folder has log.csv and detections.csv)", p.string()));
+  if (!std::filesystem::is_regular_file(status))
+    throw UsageError(fmt::format("replay: {} is not a regular file", p.string()));
+  const std::uintmax_t size = std::filesystem::file_size(p, ec);
+  if (ec || size > kMaxInputBytes)
+    throw UsageError(fmt::format("replay: {} has {} bytes; allowed: at most {} bytes", p.string(),
+                                 ec ? 0 : size, kMaxInputBytes));
+  std::ifstream in(p, std::ios::binary);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  if (!in || !in.read(text.data(), static_cast<std::streamsize>(size)))
+    throw UsageError(fmt::format("replay: cannot read {}: {}", p.string(), std::strerror(errno)));
+  return text;
 }
 
-Csv read_csv(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  if (!in) throw UsageError(fmt::format("replay: cannot read {}", p.string()));
-  Csv csv;
-  std::string line;
-  if (!std::getline(in, line)) throw UsageError(fmt::format("replay: {} is empty", p.string()));
-  csv.header = split_csv_line(line);
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
-    auto cells = split_csv_line(line);
-    if (cells.size() == csv.header.size()) csv.rows.push_back(std::move(cells));
-  }
-  return csv;
-}
-
-double num(const std::string& s) {
-  if (s == "nan" || s.empty()) return std::nan("");
-  return std::strtod(s.c_str(), nullptr);
+/// One line on stderr for what was skipped, with its count.
+void warn(const std::filesystem::path& file, std::size_t count, const std::string& what) {
+  if (count > 0)
+    fmt::print(stderr, "canefollow replay: warning: {}: {} {}\n", file.string(), count, what);
 }
 
 struct ReplayOptions {
   std::string dir, config_path, method, out;
 };
+
+using FilePtr = std::unique_ptr<std::FILE, int (*)(std::FILE*)>;
+
+/// The output CSV, opened before the replay runs: a path that cannot be written is bad input.
+FilePtr open_output(const std::filesystem::path& out) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(out, ec))
+    throw UsageError(fmt::format("--out: {} is a directory; give a file path", out.string()));
+  std::FILE* f = std::fopen(out.c_str(), "w");
+  if (f == nullptr)
+    throw UsageError(fmt::format("--out: cannot write {}: {}", out.string(), std::strerror(errno)));
+  return FilePtr(f, &std::fclose);
+}
 
 int run_replay(const ReplayOptions& o) {
   const std::filesystem::path dir(o.dir);
@@ -73,100 +82,114 @@ int run_replay(const ReplayOptions& o) {
   if (!std::filesystem::exists(cfg_path))
     throw UsageError(fmt::format("replay: {} not found (give --config)", cfg_path));
   const Config cfg = load_config_with_method(cfg_path, o.method);
-  const Csv log = read_csv(dir / "log.csv");
-  const Csv det = read_csv(dir / "detections.csv");
-
-  // Detections by tick.
-  const int c_tick = det.col("tick_t_s", "detections.csv");
-  const int c_t = det.col("t_s", "detections.csv");
-  const int c_cam = det.col("camera", "detections.csv");
-  const int c_id = det.col("tag_id", "detections.csv");
-  const int c_ham = det.col("hamming", "detections.csv");
-  const int c_dm = det.col("decision_margin", "detections.csv");
-  const int c_c0 = det.col("c0_u_px", "detections.csv");
-  std::map<std::string, std::vector<const std::vector<std::string>*>> by_tick;
-  for (const auto& row : det.rows) by_tick[row[static_cast<std::size_t>(c_tick)]].push_back(&row);
-
-  const int l_t = log.col("t_s", "log.csv");
-  std::array<int, 4> l_w{};
-  for (int i = 0; i < 4; ++i)
-    l_w[static_cast<std::size_t>(i)] = log.col(fmt::format("meas_w{}_radps", i + 1), "log.csv");
-  const int l_tx = log.col("true_phc_x_m", "log.csv"), l_ty = log.col("true_phc_y_m", "log.csv"),
-            l_tth = log.col("true_phc_theta_rad", "log.csv");
-  const int l_bx = log.col("true_body_x_m", "log.csv"), l_by = log.col("true_body_y_m", "log.csv"),
-            l_bth = log.col("true_body_theta_rad", "log.csv");
+  const std::filesystem::path log_path = dir / "log.csv";
+  const std::filesystem::path det_path = dir / "detections.csv";
+  ReplayLog log;
+  ReplayDetections det;
+  try {
+    log = parse_replay_log(read_input(log_path), log_path.string());
+    det = parse_replay_detections(read_input(det_path), det_path.string());
+  } catch (const ReplayInputError& e) {
+    throw UsageError(fmt::format("replay: {}", e.what()));
+  }
+  if (log.rows.empty())
+    throw UsageError(fmt::format("replay: {} has no ticks to replay", log_path.string()));
+  warn(log_path, log.blank_lines, "blank lines skipped");
+  warn(log_path, log.torn_last_row ? 1 : 0, "last row cut short (a run ended mid-write), skipped");
+  warn(log_path, log.nan_wheel_speeds, "wheel speeds were nan, read as 0");
+  warn(det_path, det.blank_lines, "blank lines skipped");
+  warn(det_path, det.torn_last_row ? 1 : 0, "last row cut short (a run ended mid-write), skipped");
 
   FollowingLoop loop(cfg);
   std::vector<CameraFrame> frames(cfg.cameras.size());
+  std::vector<bool> seen(cfg.cameras.size());
   const std::filesystem::path out =
       o.out.empty() ? dir / "replay.csv" : std::filesystem::path(o.out);
-  std::ofstream csv(out);
-  csv << "t_s,raw_left_x_m,raw_left_y_m,raw_left_theta_rad,raw_right_x_m,raw_right_y_m,"
-         "raw_right_theta_rad,raw_phc_x_m,raw_phc_y_m,raw_phc_theta_rad,est_phc_x_m,est_phc_y_m,"
-         "est_phc_theta_rad,left_tags,right_tags,left_source,right_source\n";
+  FilePtr csv = open_output(out);
+  // Written with fputs, whose failures leave the stream's error flag for the check at the end
+  // (fmt::print would throw without the file's name).
+  std::fputs(
+      "t_s,raw_left_x_m,raw_left_y_m,raw_left_theta_rad,raw_right_x_m,raw_right_y_m,"
+      "raw_right_theta_rad,raw_phc_x_m,raw_phc_y_m,raw_phc_theta_rad,est_phc_x_m,est_phc_y_m,"
+      "est_phc_theta_rad,left_tags,right_tags,left_source,right_source\n",
+      csv.get());
   ErrorAccumulator estimation, est_vs_body;
   long ticks = 0;
-  for (const auto& row : log.rows) {
-    const std::string& tick_key = row[static_cast<std::size_t>(l_t)];
-    const double t_s = num(tick_key);
+  // Both files are in tick order (the parsers refuse time running backwards): the detections
+  // of each tick are the run of rows whose tick_t_s equals its t_s (the same text in both
+  // files, so the same double).
+  std::size_t next_det = 0;
+  std::size_t orphans = 0, unknown_camera = 0;
+  for (const ReplayLogRow& row : log.rows) {
     for (std::size_t c = 0; c < frames.size(); ++c) {
       frames[c].camera = static_cast<int>(c);
       frames[c].has_image = false;
       frames[c].detections.clear();
-      frames[c].t_capture_s = -1.0;
+      seen[c] = false;
     }
-    auto it = by_tick.find(tick_key);
-    if (it != by_tick.end()) {
-      for (const auto* d : it->second) {
-        const int cam = static_cast<int>(num((*d)[static_cast<std::size_t>(c_cam)]));
-        if (cam < 0 || cam >= static_cast<int>(frames.size())) continue;
-        TagDetection td;
-        td.camera = cam;
-        td.tag_id = static_cast<int>(num((*d)[static_cast<std::size_t>(c_id)]));
-        td.hamming = static_cast<int>(num((*d)[static_cast<std::size_t>(c_ham)]));
-        td.decision_margin = num((*d)[static_cast<std::size_t>(c_dm)]);
-        for (std::size_t k = 0; k < 4; ++k)
-          td.corners_px[k] = Vec2(num((*d)[static_cast<std::size_t>(c_c0) + 2 * k]),
-                                  num((*d)[static_cast<std::size_t>(c_c0) + 2 * k + 1]));
-        td.center_px =
-            0.25 * (td.corners_px[0] + td.corners_px[1] + td.corners_px[2] + td.corners_px[3]);
-        frames[static_cast<std::size_t>(cam)].detections.push_back(td);
-        frames[static_cast<std::size_t>(cam)].t_capture_s =
-            num((*d)[static_cast<std::size_t>(c_t)]);
+    for (; next_det < det.rows.size() && det.rows[next_det].tick_t_s <= row.t_s; ++next_det) {
+      const ReplayDetection& d = det.rows[next_det];
+      if (d.tick_t_s < row.t_s) {
+        ++orphans;
+        continue;
       }
+      if (static_cast<std::size_t>(d.camera) >= frames.size()) {
+        ++unknown_camera;
+        continue;
+      }
+      TagDetection td;
+      td.camera = d.camera;
+      td.tag_id = d.tag_id;
+      td.hamming = d.hamming;
+      td.decision_margin = d.decision_margin;
+      for (std::size_t k = 0; k < 4; ++k)
+        td.corners_px[k] = Vec2(d.corners_px[2 * k], d.corners_px[2 * k + 1]);
+      td.center_px =
+          0.25 * (td.corners_px[0] + td.corners_px[1] + td.corners_px[2] + td.corners_px[3]);
+      const auto cam = static_cast<std::size_t>(d.camera);
+      frames[cam].detections.push_back(td);
+      frames[cam].t_capture_s = d.t_s;
+      seen[cam] = true;
     }
     std::vector<CameraFrame> present;
-    for (const auto& f : frames)
-      if (f.t_capture_s >= 0.0) present.push_back(f);
+    for (std::size_t c = 0; c < frames.size(); ++c)
+      if (seen[c]) present.push_back(frames[c]);
     BaseStatus st;
     st.valid = true;
     st.link_ok = true;
-    for (std::size_t i = 0; i < 4; ++i) {
-      const double w = num(row[static_cast<std::size_t>(l_w[i])]);
-      st.w_meas_radps[i] = std::isfinite(w) ? w : 0.0;
-    }
-    const TickRecord& rec = loop.tick(t_s, present, st);
+    for (std::size_t i = 0; i < 4; ++i) st.w_meas_radps[i] = row.meas_w_radps[i];
+    const TickRecord& rec = loop.tick(row.t_s, present, st);
     const FusionOutput& fu = *rec.fusion;
     const auto& L = fu.leg(Leg::kLeft);
     const auto& R = fu.leg(Leg::kRight);
-    csv << fmt::format(
+    const std::string line = fmt::format(
         "{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}"
         ",{},{},{},{}\n",
-        t_s, L.z.x, L.z.y, L.z.theta, R.z.x, R.z.y, R.z.theta, fu.P_hc_raw.x, fu.P_hc_raw.y,
+        row.t_s, L.z.x, L.z.y, L.z.theta, R.z.x, R.z.y, R.z.theta, fu.P_hc_raw.x, fu.P_hc_raw.y,
         fu.P_hc_raw.theta, rec.est_phc.x, rec.est_phc.y, rec.est_phc.theta, L.n_used, R.n_used,
         to_string(L.source), to_string(R.source));
-    const Pose2 true_phc{num(row[static_cast<std::size_t>(l_tx)]),
-                         num(row[static_cast<std::size_t>(l_ty)]),
-                         num(row[static_cast<std::size_t>(l_tth)])};
-    const Pose2 true_body{num(row[static_cast<std::size_t>(l_bx)]),
-                          num(row[static_cast<std::size_t>(l_by)]),
-                          num(row[static_cast<std::size_t>(l_bth)])};
+    std::fputs(line.c_str(), csv.get());
+    const Pose2 true_phc{row.true_phc[0], row.true_phc[1], row.true_phc[2]};
+    const Pose2 true_body{row.true_body[0], row.true_body[1], row.true_body[2]};
     estimation.add(true_phc.x - fu.P_hc_raw.x, true_phc.y - fu.P_hc_raw.y,
                    wrap_angle(true_phc.theta - fu.P_hc_raw.theta));
     est_vs_body.add(true_body.x - rec.est_phc.x, true_body.y - rec.est_phc.y,
                     wrap_angle(true_body.theta - rec.est_phc.theta));
     ++ticks;
   }
+  orphans += det.rows.size() - next_det;
+  // The replay is done; it succeeded only if every byte of replay.csv reached the file.
+  const bool write_failed = std::fflush(csv.get()) != 0 || std::ferror(csv.get()) != 0;
+  const int write_errno = errno;
+  const bool close_failed = std::fclose(csv.release()) != 0;
+  if (write_failed || close_failed)
+    throw std::runtime_error(fmt::format("replay: cannot write {}: {}", out.string(),
+                                         std::strerror(write_failed ? write_errno : errno)));
+  warn(det_path, orphans, "detections belong to no tick of log.csv, skipped");
+  warn(det_path, unknown_camera,
+       fmt::format("detections name a camera the configuration does not have (it has {}), "
+                   "skipped",
+                   frames.size()));
   fmt::print("canefollow replay: {} ticks of {} with method {}\n  wrote {}\n", ticks, dir.string(),
              cfg.method == Method::kPaper ? "paper" : "improved", out.string());
   const ErrorStats e = estimation.stats();

@@ -2,9 +2,11 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 
 #include "canefollow/config/config_yaml.hpp"
 #include "commands.hpp"
@@ -22,9 +24,11 @@ struct SimCliOptions {
   std::string method;
   TrialOptions trial;
   std::string out;
+  std::string seed = "1";
   bool json = false;
   bool print_config = false;
   bool no_figures = false;
+  bool no_mcap = false;
 };
 
 /// Does the robot file set person.<key> itself? Otherwise the simulated subject's own calf
@@ -39,7 +43,45 @@ bool file_sets_person_key(const std::string& path, const char* key) {
   }
 }
 
+/// --seed: a decimal integer in [0, 2^64 - 1] (CLI11 wrapped -1 to 2^64 - 1 and saturated larger
+/// values).
+std::uint64_t parse_seed(const std::string& text) {
+  std::uint64_t seed = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, seed);
+  if (text.empty() || ec != std::errc() || ptr != end) {
+    throw UsageError(fmt::format("--seed: '{}' is not allowed; allowed: an integer in [0, {}]",
+                                 text, std::numeric_limits<std::uint64_t>::max()));
+  }
+  return seed;
+}
+
 }  // namespace
+
+CLI::Validator duration_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double v = 0.0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (ec == std::errc() && ptr == end && v > 0.0 && v <= kMaxDurationS) return "";
+        return fmt::format("'{}' is not allowed; allowed: a number of seconds in (0, {}]", text,
+                           kMaxDurationS);
+      },
+      "SECONDS");
+}
+
+void create_out_dir(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    throw UsageError(
+        fmt::format("--out: cannot create the folder '{}': {}", dir.string(), ec.message()));
+  }
+  if (!std::filesystem::is_directory(dir, ec)) {
+    throw UsageError(fmt::format("--out: '{}' is not a folder", dir.string()));
+  }
+}
 
 Config load_config_with_method(const std::string& path, const std::string& method) {
   Config cfg = path.empty() ? default_config() : load_config(path);
@@ -89,15 +131,17 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   sim->add_option("--sensing", opts->trial.sensing, "Camera simulation")
       ->check(CLI::IsMember({"geometric", "image"}))
       ->capture_default_str();
-  sim->add_option("--seed", opts->trial.seed, "Random seed of the world")->capture_default_str();
-  sim->add_option("--duration", opts->trial.duration_s, "Cut the scenario short (s)")
-      ->check(CLI::PositiveNumber);
+  sim->add_option("--seed", opts->seed, "Random seed of the world, in [0, 2^64 - 1]")
+      ->capture_default_str();
+  sim->add_option("--duration", opts->trial.duration_s, "Cut the scenario short (s, at most 24 h)")
+      ->check(duration_check());
   sim->add_option("--base", opts->trial.base, "sim, or serial:PATH (a microcontroller)")
       ->capture_default_str();
   sim->add_option("--out", opts->out, "Output folder (default: a new folder under runs/)");
   sim->add_flag("--json", opts->json, "Print the summary JSON on stdout instead of the table");
   sim->add_flag("--quiet", opts->trial.quiet, "No progress on stderr");
   sim->add_flag("--no-figures", opts->no_figures, "Skip the PNG figures");
+  sim->add_flag("--no-mcap", opts->no_mcap, "Do not write run.mcap (docs/mcap.md)");
   sim->add_flag("--print-config", opts->print_config, "Print the full configuration and exit");
   sim->callback([opts, &exit_code]() {
     const Config cfg = load_config_with_method(opts->config_path, opts->method);
@@ -107,6 +151,7 @@ void add_sim_command(CLI::App& app, int& exit_code) {
       return;
     }
     TrialOptions t = opts->trial;
+    t.seed = parse_seed(opts->seed);
     t.calf_radius_from_subject =
         opts->config_path.empty() || !file_sets_person_key(opts->config_path, "calf_radius_m");
     t.ankle_from_subject =
@@ -117,6 +162,8 @@ void add_sim_command(CLI::App& app, int& exit_code) {
                                               cfg.method == Method::kPaper ? "paper" : "improved"))
                     : std::filesystem::path(opts->out);
     t.figures = !opts->no_figures;
+    t.mcap = !opts->no_mcap;
+    create_out_dir(t.out_dir);
     const TrialResult r = run_trial(cfg, t);
     if (opts->json) {
       fmt::print("{}", summary_json(r));

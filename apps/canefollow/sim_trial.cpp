@@ -11,6 +11,8 @@
 
 #include "canefollow/backends/serial_base.hpp"
 #include "canefollow/config/config_yaml.hpp"
+#include "canefollow/firmware/config.hpp"
+#include "canefollow/firmware/ramp.hpp"
 #include "canefollow/kinematics/mecanum.hpp"
 #include "canefollow/metrics/error_stats.hpp"
 #include "canefollow/runtime/following_loop.hpp"
@@ -18,6 +20,8 @@
 #include "canefollow/sim/sim_base.hpp"
 #include "canefollow/sim/world.hpp"
 #include "commands.hpp"
+#include "link_guard.hpp"
+#include "mcap_recorder.hpp"
 #include "trial_output.hpp"
 
 #ifndef CANEFOLLOW_SOURCE_DIR
@@ -35,41 +39,61 @@ std::array<double, 3> arr(const Pose2& p) {
 }
 const std::array<double, 3> kNan3{std::nan(""), std::nan(""), std::nan("")};
 
-/// Simulated time: sleeping advances the world and the simulated base to the new time.
+/// Simulated time: sleeping advances the world and the simulated base to the new time. The
+/// scenario's host faults act here (docs/scenarios.md): a loop_stall delivers the first tick
+/// due at or after its t_s duration_s late (a starved process: the world runs on meanwhile);
+/// a clock_jump moves the host clock (now_s and the times sleep_until is given) ahead of the
+/// world's.
 class SimClock final : public Clock {
  public:
-  explicit SimClock(sim::SimBase& base) : base_(base) {}
-  double now_s() const override { return t_s_; }
+  SimClock(sim::SimBase& base, const sim::Scenario& scenario) : base_(base), scenario_(scenario) {}
+  double now_s() const override { return t_s_ + sim::host_clock_offset_s(scenario_, t_s_); }
   void sleep_until(double t_s) override {
-    if (t_s > t_s_) {
-      base_.advance_to(t_s);
-      t_s_ = t_s;
+    double t_world_s = t_s - sim::host_clock_offset_s(scenario_, t_s_);
+    if (t_world_s > t_s_) {
+      for (const sim::Event& e : scenario_.events)
+        if (e.type == sim::EventType::kLoopStall && e.t_s > t_s_ && e.t_s <= t_world_s)
+          t_world_s += e.duration_s;
+      base_.advance_to(t_world_s);
+      t_s_ = t_world_s;
     }
   }
 
  private:
   sim::SimBase& base_;
-  double t_s_ = 0.0;
+  const sim::Scenario& scenario_;
+  double t_s_ = 0.0;  // world time
 };
 
 /// Real time for a trial whose wheels are driven over the serial link: the world moves by
 /// the wheel speeds the microcontroller reports, stepped at 500 Hz, and the loop is paced by
-/// the steady clock.
+/// the steady clock. While the link is down (no STATUS within safety.link_timeout_s) the
+/// reported speeds are stale: the simulated wheels then brake as the firmware's watchdog
+/// would, all four from their last speeds to zero by one common factor at the default
+/// FirmwareConfig's watchdog_decel_radps2 (firmware/ramp.hpp, the firmware's own step).
 class SerialPacedClock final : public Clock {
  public:
   SerialPacedClock(sim::SimWorld& world, SerialBase& base) : world_(world), base_(base) {}
   double now_s() const override { return t_s_; }
   void sleep_until(double t_s) override {
     constexpr double kStepS = 0.002;
+    const double brake_step_radps =
+        static_cast<double>(firmware::FirmwareConfig{}.watchdog_decel_radps2) * kStepS;
     while (t_world_s_ + kStepS <= t_s + 1e-12) {
       const BaseStatus st = base_.read(t_world_s_);
-      WheelSpeeds w{};
-      for (std::size_t i = 0; i < 4; ++i) w[i] = st.w_meas_radps[i];
-      world_.step(kStepS, w);
+      if (st.link_ok) {
+        for (std::size_t i = 0; i < 4; ++i) w_radps_[i] = st.w_meas_radps[i];
+      } else {
+        firmware::ramp_toward_rest(w_radps_, brake_step_radps);
+      }
+      world_.step(kStepS, w_radps_);
       t_world_s_ += kStepS;
     }
     steady_.sleep_until(t_s);
-    t_s_ = t_s;
+    // The loop runs at the real time it wakes (later than t_s on a loaded machine), so it
+    // sees, counts and acts on its own lateness (run_following); the world catches up on the
+    // next sleep.
+    t_s_ = std::max(t_s, steady_.now_s());
   }
 
  private:
@@ -78,6 +102,7 @@ class SerialPacedClock final : public Clock {
   SteadyClock steady_;
   double t_s_ = 0.0;
   double t_world_s_ = 0.0;
+  WheelSpeeds w_radps_{};  // what the world's wheels turn at, rad/s
 };
 
 /// The world's cameras, ending with the scenario.
@@ -86,12 +111,17 @@ class TrialCameras final : public CameraSource {
   TrialCameras(sim::SimWorld& world, sim::ImageCameras* images, double duration_s)
       : world_(world), images_(images), duration_s_(duration_s) {}
   bool read(double t_s, std::vector<CameraFrame>& frames) override {
-    if (duration_s_ > 0.0 ? t_s > duration_s_ + 1e-9 : world_.done()) return false;
+    // The cameras run on the world's time; their frames are stamped with the host's clock
+    // (ahead of the world's after a clock_jump).
+    const sim::Scenario& sc = world_.scenario();
+    const double t_world_s = t_s - sim::host_clock_offset_s(sc, world_.time_s());
+    if (duration_s_ > 0.0 ? t_world_s > duration_s_ + 1e-9 : world_.done()) return false;
     if (images_ != nullptr) {
-      images_->read(t_s, world_.scene_history(), frames);
+      images_->read(t_world_s, world_.scene_history(), frames);
     } else {
-      world_.read_cameras(t_s, frames);
+      world_.read_cameras(t_world_s, frames);
     }
+    for (CameraFrame& f : frames) f.t_capture_s += sim::host_clock_offset_s(sc, f.t_capture_s);
     return true;
   }
 
@@ -99,6 +129,31 @@ class TrialCameras final : public CameraSource {
   sim::SimWorld& world_;
   sim::ImageCameras* images_;
   double duration_s_;
+};
+
+/// The scenario's operator events (estop, reset: docs/scenarios.md) on the loop's e-stop and
+/// reset flags, at the world's time of each tick: set while the cameras are read, before the
+/// tick reads the flags.
+class OperatorEvents final : public CameraSource {
+ public:
+  OperatorEvents(CameraSource& cameras, const sim::SimWorld& world)
+      : cameras_(cameras), world_(world) {}
+  bool read(double t_s, std::vector<CameraFrame>& frames) override {
+    if (!cameras_.read(t_s, frames)) return false;
+    const double t_world_s = world_.time_s();
+    estop = sim::operator_estop_at(world_.scenario(), t_world_s) ? 1 : 0;
+    if (sim::operator_reset_in(world_.scenario(), t_prev_s_, t_world_s)) reset = 1;
+    t_prev_s_ = t_world_s;
+    return true;
+  }
+
+  volatile std::sig_atomic_t estop = 0;
+  volatile std::sig_atomic_t reset = 0;
+
+ private:
+  CameraSource& cameras_;
+  const sim::SimWorld& world_;
+  double t_prev_s_ = -1.0;  // before the first tick (a reset at t_s = 0 counts)
 };
 
 struct Accumulators {
@@ -165,7 +220,10 @@ class TrialObserver final : public TickObserver {
     max_speed_ = std::max(max_speed_, speed);
     max_wz_ = std::max(max_wz_, std::abs(cmd.cmd_body.wz_radps));
     // A cut (e-stop, fault, lost link: the wheels disabled, the microcontroller brakes them)
-    // is not a commanded acceleration: only steps to an enabled command count.
+    // is not a commanded acceleration: only steps to an enabled command count. After a
+    // resync (a watchdog trip, a loop stall) the step counts from the measured motion the
+    // limiter restarted from, where the wheels were.
+    if (cmd.resynced) prev_cmd_ = cmd.resync_body;
     if (have_prev_cmd_ && cmd.enable) {
       const double dt = rec.t_s - t_prev_;
       if (dt > 0.0) {
@@ -183,7 +241,13 @@ class TrialObserver final : public TickObserver {
       events_.push_back(
           {cmd.event.t_s, to_string(cmd.event.from), to_string(cmd.event.to), cmd.event.cause});
     }
+    if (!acquired_ && cmd.state == SafetyState::kFollowing) {
+      acquired_ = true;
+      t_acquired_s_ = rec.t_s;
+    }
+    record_health(rec);
     last_status_ = rec.status;
+    loop_ = rec.loop;
 
     if (writer_ != nullptr) write_rows(rec, tr, truth_capture, scored);
     if (!quiet_ && rec.t_s >= next_progress_s_) {
@@ -213,15 +277,46 @@ class TrialObserver final : public TickObserver {
     r.max_wz_radps = max_wz_;
     r.max_true_speed_mps = max_true_speed_;
     r.events = events_;
+    r.health_events = health_events_;
+    r.cameras = cameras_;
+    r.acquired = acquired_;
+    r.time_to_acquire_s = t_acquired_s_;
     r.commands_sent = last_status_.commands_sent;
     r.host_rx_errors = last_status_.host_rx_errors;
     r.host_lost_frames = last_status_.host_lost_frames;
     r.mcu_rx_errors = last_status_.rx_errors;
+    r.loop_ticks = loop_.ticks;
+    r.loop_overruns = loop_.overruns;
+    r.loop_max_late_s = loop_.max_late_s;
+    r.loop_stalls = loop_.stalls;
   }
 
   double last_t_s() const { return t_prev_; }
+  void set_mcap(McapRecorder* mcap) { mcap_ = mcap; }  // run.mcap beside log.csv, or none
 
  private:
+  // Camera health: the events (on stderr as they come, overwriting the progress line) and
+  // each camera's counts so far.
+  void record_health(const TickRecord& rec) {
+    for (const CameraHealthEvent& e : rec.health_events) {
+      const std::size_t i = static_cast<std::size_t>(e.camera);
+      const std::string message = describe(e, i < cfg_.cameras.size() ? cfg_.cameras[i].name : "?");
+      health_events_.push_back(
+          {e.t_s, e.camera, to_string(e.kind), e.recovered, e.duration_s, message});
+      if (!quiet_) fmt::print(stderr, "\r  t = {:6.2f} s: health: {:<50s}\n", e.t_s, message);
+    }
+    cameras_.resize(rec.camera_health.size());
+    for (std::size_t i = 0; i < cameras_.size(); ++i) {
+      const CameraHealthStatus& st = rec.camera_health[i];
+      CameraHealthRecord& c = cameras_[i];
+      if (c.name.empty() && i < cfg_.cameras.size()) c.name = cfg_.cameras[i].name;
+      c.frames = st.frames;
+      c.detections = st.detections;
+      c.ticks_leg_in_view = st.ticks_leg_in_view;
+      c.healthy = st.frames_ok && st.tags_ok;
+    }
+  }
+
   // The raw estimate describes the world at the frames' capture time, 20-30 ms before the
   // tick (spec/simulation.md: capture-to-processing latency): it is scored against the truth
   // of that time, interpolated between the ticks around it (a swinging calf moves 6 cm in
@@ -263,11 +358,13 @@ class TrialObserver final : public TickObserver {
       row.person_world = arr(tr.X_world_pelvis);
     }
     row.robot_world = arr(tr.X_world_body);
+    row.t_world_s = world_.time_s();
     row.t_capture_s = rec.fusion->t_s;
     row.true_phc_capture = arr(truth_capture);
     row.segment = tr.person_present ? tr.segment_name : "";
     row.scored = scored;
     writer_->write_log(row);
+    if (mcap_ != nullptr) mcap_->record(rec, row);
 
     write_detections(*writer_, rec);
     if (rec.t_s >= next_flush_s_) {
@@ -279,6 +376,7 @@ class TrialObserver final : public TickObserver {
   const Config& cfg_;
   const sim::SimWorld& world_;
   TrialWriter* writer_;
+  McapRecorder* mcap_ = nullptr;
   bool quiet_;
   double expected_duration_s_;
   Pose2 target_;
@@ -293,7 +391,12 @@ class TrialObserver final : public TickObserver {
   double t_prev_ = 0.0;
   bool have_prev_cmd_ = false;
   std::vector<SafetyEventRecord> events_;
+  std::vector<HealthEventRecord> health_events_;
+  std::vector<CameraHealthRecord> cameras_;
+  bool acquired_ = false;
+  double t_acquired_s_ = 0.0;
   BaseStatus last_status_;
+  LoopStats loop_;
   double next_progress_s_ = 0.0;
   double next_flush_s_ = 1.0;
   std::array<std::pair<double, Pose2>, 64> history_{};  // 0.53 s at 120 Hz
@@ -342,13 +445,15 @@ std::filesystem::path exe_dir() {
 /// Test 1 (bench-velocity): the base alone follows the scenario's sinusoidal body-velocity
 /// profiles through eq. 12 and the wheel-speed saturation (no person, no limiter: the bench
 /// measures the base). Logs commanded and realised twists; the summary holds the mean
-/// absolute velocity error per profile segment (the paper's Fig. 4(A)).
+/// absolute velocity error per profile segment (the paper's Fig. 4(A)). `cut_s` > 0 (--duration)
+/// ends the bench earlier.
 void run_bench_velocity(const Config& cfg, sim::SimWorld& world, BaseBackend& base, Clock& clock,
-                        TrialWriter* writer, TrialResult& r) {
+                        TrialWriter* writer, TrialResult& r, double cut_s) {
   const sim::Scenario& sc = world.scenario();
   const MecanumKinematics ik(cfg.base);
   const double dt = cfg.dt_s();
-  const double duration = sc.bench_duration_s();
+  const double duration =
+      cut_s > 0.0 ? std::min(cut_s, sc.bench_duration_s()) : sc.bench_duration_s();
   std::vector<ErrorAccumulator> acc(sc.bench_velocity.size());
   const double nan = std::nan("");
   const std::array<double, 3> nan3{nan, nan, nan};
@@ -444,9 +549,9 @@ TrialResult run_trial(const Config& cfg_in, const TrialOptions& opts) {
   if (opts.base != "sim" && !(serial && opts.base.size() > 7))
     throw UsageError(
         fmt::format("--base: '{}' is not a base; allowed: sim, serial:PATH", opts.base));
-  if (opts.duration_s < 0.0 || !std::isfinite(opts.duration_s))
-    throw UsageError(
-        fmt::format("--duration: {} must be a positive number of seconds", opts.duration_s));
+  if (!(opts.duration_s >= 0.0 && opts.duration_s <= kMaxDurationS))
+    throw UsageError(fmt::format("--duration: {} is not allowed; allowed: (0, {}] s",
+                                 opts.duration_s, kMaxDurationS));
   const sim::Ground ground = parse_ground_option(opts.ground);
   sim::Subject subject;
   try {
@@ -456,6 +561,23 @@ TrialResult run_trial(const Config& cfg_in, const TrialOptions& opts) {
         "--subject: '{}' is not a subject; allowed: P1, P2, P3, P4, P5, P6", opts.subject));
   }
   sim::Scenario scenario = sim::load_scenario(opts.scenario, scenarios_dir().string());
+  if (serial) {
+    // The base and host faults are injected by the simulated base and clock.
+    for (const sim::Event& e : scenario.events) {
+      using sim::EventType;
+      const char* name = e.type == EventType::kLinkStall     ? "link_stall"
+                         : e.type == EventType::kLinkCorrupt ? "link_corrupt"
+                         : e.type == EventType::kMcuReset    ? "mcu_reset"
+                         : e.type == EventType::kMotorFault  ? "motor_fault"
+                         : e.type == EventType::kLoopStall   ? "loop_stall"
+                         : e.type == EventType::kClockJump   ? "clock_jump"
+                                                             : nullptr;
+      if (name != nullptr)
+        throw UsageError(fmt::format(
+            "--base: '{}' cannot inject the scenario's {} event (allowed with --base sim)",
+            opts.base, name));
+    }
+  }
   if (opts.speed_mps > 0.0) {
     scenario.speed.mode = sim::SpeedProfile::Mode::kConstant;
     scenario.speed.constant_mps = opts.speed_mps;
@@ -471,8 +593,16 @@ TrialResult run_trial(const Config& cfg_in, const TrialOptions& opts) {
   // Test 2 carries one tag (worn as t0 of the left calf) on a fixture: the person is that leg.
   if (scenario.kind == sim::ScenarioKind::kBenchTag) cfg.fusion.single_leg = true;
   validate(cfg);
+  sim::check_scenario_with_config(scenario, cfg);
 
   sim::SimWorld world(cfg, scenario, subject, ground, opts.seed);
+  // The trial's length sizes its work: a 100 km path at a slow walk would run for days.
+  if (opts.duration_s <= 0.0 && world.duration_s() > kMaxDurationS) {
+    throw sim::ScenarioError(fmt::format(
+        "scenario {}: lasts about {:.0f} s (path, speed and events); allowed: at most {:.0f} s "
+        "(24 h): shorten it or cut it with --duration",
+        scenario.source_file, world.duration_s(), kMaxDurationS));
+  }
   FollowingLoop loop(cfg);
 
   TrialResult r;
@@ -484,6 +614,17 @@ TrialResult run_trial(const Config& cfg_in, const TrialOptions& opts) {
   r.seed = opts.seed;
   r.out_dir = opts.out_dir;
 
+  // The serial base opens its port before anything is written: a port that cannot be opened
+  // at the start is bad input (exit 2), not a trial on a dead link.
+  std::unique_ptr<SerialBase> serial_base;
+  if (serial) {
+    Config scfg = cfg;
+    scfg.base.serial.port = opts.base.substr(7);
+    serial_base = std::make_unique<SerialBase>(scfg);
+    if (!serial_base->connected())
+      throw UsageError(serial_open_error("--base " + opts.base, *serial_base));
+  }
+
   std::unique_ptr<TrialWriter> writer;
   if (!opts.out_dir.empty()) {
     writer = std::make_unique<TrialWriter>(opts.out_dir);
@@ -491,22 +632,32 @@ TrialResult run_trial(const Config& cfg_in, const TrialOptions& opts) {
   }
   const double expected_s = opts.duration_s > 0.0 ? opts.duration_s : world.duration_s();
   TrialObserver observer(cfg, world, writer.get(), opts.quiet, expected_s);
+  std::unique_ptr<McapRecorder> mcap;  // closed by its destructor if the trial throws
+  if (writer && opts.mcap) {
+    mcap = std::make_unique<McapRecorder>(opts.out_dir / "run.mcap", cfg, /*simulated=*/true);
+    observer.set_mcap(mcap.get());
+  }
 
   std::unique_ptr<sim::ImageCameras> images;
   if (opts.sensing == "image") images = std::make_unique<sim::ImageCameras>(cfg, world, opts.seed);
-  TrialCameras cameras(world, images.get(), opts.duration_s);
+  TrialCameras trial_cameras(world, images.get(), opts.duration_s);
+  OperatorEvents cameras(trial_cameras, world);
 
   RunLimits limits;
   limits.stop_flag = &g_stop_requested;
+  limits.estop_flag = &cameras.estop;
+  limits.reset_flag = &cameras.reset;
   // Test 3 (bench-detect): the robot stands in front of the treadmill; the loop runs but its
   // commands are not sent (the wheels are held braked).
   limits.hold_still = scenario.kind == sim::ScenarioKind::kTreadmill;
+  r.follows = !limits.hold_still;
   const auto wall0 = Clock_::now();
   if (scenario.kind == sim::ScenarioKind::kBenchVelocity) {
     if (serial) throw UsageError("--base: bench-velocity runs on the simulated base only (sim)");
     sim::SimBase base(cfg, world, opts.seed);
-    SimClock clock(base);
-    run_bench_velocity(cfg, world, base, clock, writer.get(), r);
+    SimClock clock(base, world.scenario());
+    r.follows = false;
+    run_bench_velocity(cfg, world, base, clock, writer.get(), r, opts.duration_s);
     r.wall_s = std::chrono::duration<double>(Clock_::now() - wall0).count();
     r.realtime_factor = r.wall_s > 0.0 ? r.duration_s / r.wall_s : 0.0;
     if (writer) {
@@ -515,16 +666,18 @@ TrialResult run_trial(const Config& cfg_in, const TrialOptions& opts) {
     }
     return r;
   }
+  std::string link_lost;  // the link gone for good: the run ended early (exit 1)
   if (serial) {
-    Config scfg = cfg;
-    scfg.base.serial.port = opts.base.substr(7);
-    SerialBase base(scfg);
-    SerialPacedClock clock(world, base);
-    run_following(clock, cameras, base, loop, observer, limits);
+    SerialPacedClock clock(world, *serial_base);
+    EndWhenLinkGivenUp guarded(cameras, *serial_base);
+    run_following(clock, guarded, *serial_base, loop, observer, limits);
+    link_lost = serial_base->loss_report();
   } else {
     sim::SimBase base(cfg, world, opts.seed);
-    SimClock clock(base);
-    run_following(clock, cameras, base, loop, observer, limits);
+    SimClock clock(base, world.scenario());
+    EndWhenLinkGivenUp guarded(cameras, base);
+    run_following(clock, guarded, base, loop, observer, limits);
+    link_lost = base.loss_report();
   }
   r.wall_s = std::chrono::duration<double>(Clock_::now() - wall0).count();
   observer.fill(r);
@@ -536,6 +689,8 @@ TrialResult run_trial(const Config& cfg_in, const TrialOptions& opts) {
     writer->close();
     writer->write_text("summary.json", summary_json(r));
   }
+  if (mcap) mcap->close();  // after summary.json: a failed run.mcap (exit 1) keeps the rest
+  if (!link_lost.empty()) throw std::runtime_error(link_lost);
   return r;
 }
 
@@ -559,6 +714,31 @@ std::string summary_json(const TrialResult& r) {
   auto num = [](double v) {
     return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string("null");
   };
+  // Acquisition and camera health (kept apart from the safety events).
+  const char* acquired = !r.follows ? "null" : r.acquired ? "true" : "false";
+  const char* never_acquired = !r.follows ? "null" : r.acquired ? "false" : "true";
+  std::string health = fmt::format(
+      "\"acquired\": {}, \"never_acquired\": {}, \"time_to_acquire_s\": {},\n", acquired,
+      never_acquired, r.follows && r.acquired ? num(r.time_to_acquire_s) : "null");
+  health += " \"health\": {\"events\": [";
+  for (std::size_t i = 0; i < r.health_events.size(); ++i) {
+    const HealthEventRecord& e = r.health_events[i];
+    health += fmt::format(
+        "{}{{\"t_s\": {:.4f}, \"camera\": {}, \"kind\": {}, \"recovered\": {}, "
+        "\"duration_s\": {}, \"message\": {}}}",
+        i > 0 ? ", " : "", e.t_s, e.camera, json_string(e.kind), e.recovered ? "true" : "false",
+        num(e.duration_s), json_string(e.message));
+  }
+  health += "],\n   \"cameras\": [";
+  for (std::size_t i = 0; i < r.cameras.size(); ++i) {
+    const CameraHealthRecord& c = r.cameras[i];
+    health += fmt::format(
+        "{}{{\"camera\": {}, \"name\": {}, \"frames\": {}, \"detections\": {}, "
+        "\"ticks_leg_in_view\": {}, \"healthy\": {}}}",
+        i > 0 ? ", " : "", i, json_string(c.name), c.frames, c.detections, c.ticks_leg_in_view,
+        c.healthy ? "true" : "false");
+  }
+  health += "]}";
   std::string vel;
   for (const VelocitySegmentResult& v : r.velocity_tracking) {
     if (!vel.empty()) vel += ",\n    ";
@@ -574,16 +754,19 @@ std::string summary_json(const TrialResult& r) {
       " \"detection\": {{\"frames\": {}, \"left_leg_rate\": {}, \"right_leg_rate\": {}}},\n"
       " \"safety\": {{\"max_speed_mps\": {}, \"max_accel_mps2\": {}, \"max_wz_radps\": {}, "
       "\"max_true_speed_mps\": {}, \"events\": [{}]}},\n"
+      " {},\n"
       " \"link\": {{\"commands_sent\": {}, \"host_rx_errors\": {}, \"host_lost_frames\": {}, "
       "\"mcu_rx_errors\": {}}},\n"
+      " \"loop\": {{\"ticks\": {}, \"overruns\": {}, \"max_late_ms\": {}, \"stalls\": {}}},\n"
       " \"velocity_tracking\": [{}],\n"
       " \"timing\": {{\"wall_s\": {}, \"realtime_factor\": {}}}, \"interrupted\": {}}}\n",
       json_string(r.scenario), json_string(r.subject), json_string(r.ground), json_string(r.method),
       json_string(r.sensing), r.seed, num(r.duration_s), num(r.distance_m), num(r.mean_speed_mps),
       triple(r.overall), segs, stats_json(r.estimation), r.frames, num(r.left_leg_rate),
       num(r.right_leg_rate), num(r.max_speed_mps), num(r.max_accel_mps2), num(r.max_wz_radps),
-      num(r.max_true_speed_mps), events, r.commands_sent, r.host_rx_errors, r.host_lost_frames,
-      r.mcu_rx_errors, vel, num(r.wall_s), num(r.realtime_factor),
+      num(r.max_true_speed_mps), events, health, r.commands_sent, r.host_rx_errors,
+      r.host_lost_frames, r.mcu_rx_errors, r.loop_ticks, r.loop_overruns,
+      num(1e3 * r.loop_max_late_s), r.loop_stalls, vel, num(r.wall_s), num(r.realtime_factor),
       r.interrupted ? "true" : "false");
 }
 
@@ -594,9 +777,19 @@ std::string summary_table(const TrialResult& r) {
       "of {} ticks\n\n",
       r.scenario, r.subject, r.ground, r.method, r.sensing, r.seed, r.duration_s, r.distance_m,
       r.mean_speed_mps, 100.0 * r.left_leg_rate, 100.0 * r.right_leg_rate, r.frames);
-  out += fmt::format("  {:<22s} {:>9s} {:>9s} {:>11s} {:>10s}\n", "error (mean abs)", "x (cm)",
-                     "y (cm)", "theta (deg)", "|xy| (cm)");
+  // A person never acquired was never followed: errors against them measure nothing.
+  const bool never_acquired = r.follows && !r.acquired;
+  if (never_acquired) {
+    out += fmt::format(
+        "  NEVER ACQUIRED: the person was not seen steadily in {:.1f} s and never followed; "
+        "no tracking errors to report\n",
+        r.duration_s);
+  } else {
+    out += fmt::format("  {:<22s} {:>9s} {:>9s} {:>11s} {:>10s}\n", "error (mean abs)", "x (cm)",
+                       "y (cm)", "theta (deg)", "|xy| (cm)");
+  }
   auto line = [&](const std::string& name, const ErrorStats& s) {
+    if (never_acquired) return;
     out += fmt::format("  {:<22s} {:9.2f} {:9.2f} {:11.2f} {:10.2f}\n", name, 100 * s.x_mean_abs_m,
                        100 * s.y_mean_abs_m, s.theta_mean_abs_deg, 100 * s.xy_mean_m);
   };
@@ -615,6 +808,13 @@ std::string summary_table(const TrialResult& r) {
       r.max_speed_mps, r.max_accel_mps2, r.events.size(), r.realtime_factor, r.wall_s);
   for (const SafetyEventRecord& e : r.events)
     out += fmt::format("    t = {:7.2f} s  {} -> {}  ({})\n", e.t_s, e.from, e.to, e.cause);
+  if (!r.health_events.empty())
+    out += fmt::format("  {} camera health events:\n", r.health_events.size());
+  for (const HealthEventRecord& e : r.health_events)
+    out += fmt::format("    t = {:7.2f} s  {}\n", e.t_s, e.message);
+  if (r.loop_overruns > 0 || r.loop_stalls > 0)
+    out += fmt::format("  loop: {} overruns, {} stalls in {} ticks, max {:.1f} ms late\n",
+                       r.loop_overruns, r.loop_stalls, r.loop_ticks, 1e3 * r.loop_max_late_s);
   if (!r.velocity_tracking.empty()) {
     out += "\n  Test 1, velocity tracking (mean |commanded - realised|):\n";
     for (const VelocitySegmentResult& v : r.velocity_tracking)

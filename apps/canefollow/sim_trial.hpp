@@ -28,6 +28,7 @@ struct TrialOptions {
       true;                // person.ankle_below_tag_m := tag height - the subject's ankle height
   double speed_mps = 0.0;  // > 0: walk at this constant speed (Experiment 2)  //
                            // person.calf_radius_m := the subject's true radius
+  bool mcap = true;        // write run.mcap into out_dir (docs/mcap.md)
 };
 
 struct ErrorTriple {
@@ -42,6 +43,23 @@ struct SegmentResult {
 struct SafetyEventRecord {
   double t_s = 0.0;
   std::string from, to, cause;
+};
+
+/// A camera health event (fusion/camera_health.hpp), kept apart from the safety events.
+struct HealthEventRecord {
+  double t_s = 0.0;
+  int camera = -1;
+  std::string kind;  // no_frames | no_tags
+  bool recovered = false;
+  double duration_s = 0.0;
+  std::string message;  // e.g. "camera 0 (cam0): no frame for 0.50 s"
+};
+
+/// One camera over the trial.
+struct CameraHealthRecord {
+  std::string name;
+  long frames = 0, detections = 0, ticks_leg_in_view = 0;
+  bool healthy = true;  // no health fault open at the end
 };
 
 /// Test 1 (bench-velocity): the base's velocity tracking for one profile segment.
@@ -67,12 +85,23 @@ struct TrialResult {
   double max_speed_mps = 0.0, max_accel_mps2 = 0.0, max_wz_radps = 0.0;
   double max_true_speed_mps = 0.0;
   std::vector<SafetyEventRecord> events;
+  std::vector<HealthEventRecord> health_events;
+  std::vector<CameraHealthRecord> cameras;
+  // The person is acquired when the robot first follows them. Bench-velocity (no person) and
+  // the treadmill (wheels held braked) are no following trials: acquisition does not apply.
+  bool follows = true;
+  bool acquired = false;
+  // When acquired: the time of the first tick in the following state.
+  double time_to_acquire_s = 0.0;
   std::vector<VelocitySegmentResult> velocity_tracking;  // bench-velocity only
   double wall_s = 0.0;
   double realtime_factor = 0.0;
   // Link health (serial base).
   std::uint64_t commands_sent = 0;
   std::uint32_t host_rx_errors = 0, host_lost_frames = 0, mcu_rx_errors = 0;
+  // The loop's timing (runtime/following_loop.hpp LoopStats).
+  long loop_ticks = 0, loop_overruns = 0, loop_stalls = 0;
+  double loop_max_late_s = 0.0;
   bool interrupted = false;
   std::filesystem::path out_dir;
 };

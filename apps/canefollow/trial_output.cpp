@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <stdexcept>
@@ -35,7 +37,8 @@ void put(std::FILE* f, const std::array<double, N>& a) {
 
 std::FILE* open_or_throw(const std::filesystem::path& p) {
   std::FILE* f = std::fopen(p.c_str(), "w");
-  if (f == nullptr) throw std::runtime_error(fmt::format("cannot write {}", p.string()));
+  if (f == nullptr)
+    throw std::runtime_error(fmt::format("cannot write {}: {}", p.string(), std::strerror(errno)));
   std::setvbuf(f, nullptr, _IOFBF, 1 << 20);
   return f;
 }
@@ -45,7 +48,12 @@ std::FILE* open_or_throw(const std::filesystem::path& p) {
 TrialWriter::TrialWriter(const std::filesystem::path& dir) : dir_(dir) {
   std::filesystem::create_directories(dir_);
   log_ = open_or_throw(dir_ / "log.csv");
-  detections_ = open_or_throw(dir_ / "detections.csv");
+  try {
+    detections_ = open_or_throw(dir_ / "detections.csv");
+  } catch (...) {
+    std::fclose(log_);
+    throw;
+  }
   std::fputs(
       "t_s,true_body_x_m,true_body_y_m,true_body_theta_rad,true_phc_x_m,true_phc_y_m,"
       "true_phc_theta_rad,true_left_x_m,true_left_y_m,true_left_theta_rad,true_right_x_m,"
@@ -60,7 +68,7 @@ TrialWriter::TrialWriter(const std::filesystem::path& dir) : dir_(dir) {
       "person_vel_est_x_mps,person_vel_est_y_mps,person_vel_est_wz_radps,odom_x_m,odom_y_m,"
       "odom_theta_rad,segment,"
       "detections_total,scored,t_capture_s,true_phc_capture_x_m,true_phc_capture_y_m,"
-      "true_phc_capture_theta_rad\n",
+      "true_phc_capture_theta_rad,t_world_s\n",
       log_);
   std::fputs(
       "t_s,camera,tag_id,leg,used,p_body_tag_x_m,p_body_tag_y_m,p_body_tag_z_m,q_body_tag_w,"
@@ -70,7 +78,14 @@ TrialWriter::TrialWriter(const std::filesystem::path& dir) : dir_(dir) {
 }
 
 TrialWriter::~TrialWriter() {
-  close();
+  close_files();  // an error here has no one to report to: close() is the checked way
+}
+
+void TrialWriter::check(std::FILE* f, const char* name) {
+  // errno still holds the failed write's error: the calls since (formatting into the stream's
+  // buffer) do not set it on success.
+  if (f != nullptr && std::ferror(f) != 0 && error_.empty())
+    error_ = fmt::format("cannot write {}: {}", (dir_ / name).string(), std::strerror(errno));
 }
 
 void TrialWriter::write_log(const LogRow& r) {
@@ -98,7 +113,9 @@ void TrialWriter::write_log(const LogRow& r) {
   std::fprintf(log_, ",%s,%d,%d", r.segment, r.detections_total, r.scored ? 1 : 0);
   put(log_, r.t_capture_s);
   put(log_, r.true_phc_capture);
+  put(log_, r.t_world_s);
   std::fputc('\n', log_);
+  check(log_, "log.csv");
 }
 
 void TrialWriter::write_detection(const DetectionRow& r) {
@@ -113,28 +130,48 @@ void TrialWriter::write_detection(const DetectionRow& r) {
   std::fprintf(detections_, ",%d", r.hamming);
   put(detections_, r.corners_px);
   std::fputc('\n', detections_);
+  check(detections_, "detections.csv");
 }
 
 void TrialWriter::write_text(const std::string& name, const std::string& text) const {
   const auto path = dir_ / name;
   const auto tmp = dir_ / (name + ".tmp");
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
+  std::ofstream out(tmp);
+  out << text;
+  out.close();  // the bytes reach the file here: check after, not before
+  if (!out) {
+    const std::string why = std::strerror(errno);
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error(fmt::format("cannot write {}: {}", path.string(), why));
   }
-  std::filesystem::rename(tmp, path);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error(fmt::format("cannot write {}: {}", path.string(), ec.message()));
 }
 
 void TrialWriter::flush() {
-  if (log_ != nullptr) std::fflush(log_);
-  if (detections_ != nullptr) std::fflush(detections_);
+  if (log_ != nullptr && std::fflush(log_) != 0) check(log_, "log.csv");
+  if (detections_ != nullptr && std::fflush(detections_) != 0) check(detections_, "detections.csv");
+}
+
+void TrialWriter::close_files() {
+  flush();
+  if (log_ != nullptr && std::fclose(log_) != 0 && error_.empty())
+    error_ = fmt::format("cannot write {}: {}", (dir_ / "log.csv").string(), std::strerror(errno));
+  if (detections_ != nullptr && std::fclose(detections_) != 0 && error_.empty())
+    error_ = fmt::format("cannot write {}: {}", (dir_ / "detections.csv").string(),
+                         std::strerror(errno));
+  log_ = detections_ = nullptr;
 }
 
 void TrialWriter::close() {
-  if (log_ != nullptr) std::fclose(log_);
-  if (detections_ != nullptr) std::fclose(detections_);
-  log_ = detections_ = nullptr;
+  close_files();
+  if (!error_.empty()) {
+    std::string e;
+    e.swap(error_);  // reported once
+    throw std::runtime_error(e);
+  }
 }
 
 std::filesystem::path new_run_dir(const std::filesystem::path& root, const std::string& stem) {

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <string>
 
 namespace canefollow {
@@ -35,6 +36,9 @@ struct LogRow {
   std::array<double, 3> true_phc_capture{};
   int detections_total = 0;
   bool scored = false;  // counted in summary.json's statistics
+  // The simulated world's time at the tick (differs from t_s under the scenario's loop_stall
+  // and clock_jump faults); NaN on the robot.
+  double t_world_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// One row of detections.csv.
@@ -54,7 +58,9 @@ struct DetectionRow {
   const char* verdict = "used";  // why it was (not) used
 };
 
-/// Streams CSV files into a folder; every method is cheap and does not allocate per row.
+/// Streams CSV files into a folder; every method is cheap and does not allocate per row. A
+/// write that fails (a full disk, an I/O error) is remembered, the first with its file and
+/// error, and reported by close(): the loop's per-tick calls never throw.
 class TrialWriter {
  public:
   explicit TrialWriter(const std::filesystem::path& dir);
@@ -64,17 +70,25 @@ class TrialWriter {
 
   void write_log(const LogRow& row);
   void write_detection(const DetectionRow& row);
-  /// Writes a whole text file into the folder (config.yaml, summary.json).
+  /// Writes a whole text file into the folder (config.yaml, summary.json), through a
+  /// temporary file renamed into place; throws std::runtime_error naming the file and the
+  /// error when it cannot.
   void write_text(const std::string& name, const std::string& text) const;
-  /// Flushes both CSV files (called every second of trial time and on close).
+  /// Flushes both CSV files (called every second of trial time and on close). Never throws.
   void flush();
+  /// Flushes and closes both CSV files; throws std::runtime_error ("cannot write PATH: ERROR")
+  /// when any write, flush or close of them failed. The files are closed either way.
   void close();
   const std::filesystem::path& dir() const { return dir_; }
 
  private:
+  void check(std::FILE* f, const char* name);
+  void close_files();
+
   std::filesystem::path dir_;
   std::FILE* log_ = nullptr;
   std::FILE* detections_ = nullptr;
+  std::string error_;  // the first failed write, empty if none
 };
 
 struct TickRecord;

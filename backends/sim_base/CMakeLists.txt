@@ -7,3 +7,5 @@ cf_library(sim_base SOURCES src/sim_base.cpp src/image_cameras.cpp
 # about 9 s of frames: "slow").
 cf_test(sim_sensing_fit_test SOURCES test/sensing_fit_test.cpp
   DEPS canefollow::sim_base canefollow::perception LABELS slow)
+# A failed camera delivers no frame in the image mode (renders about 0.35 s of frames).
+cf_test(sim_image_cameras_test SOURCES test/image_cameras_test.cpp DEPS canefollow::sim_base)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "canefollow/perception/pose.hpp"
 #include "canefollow/runtime/tick_aligner.hpp"
@@ -14,18 +15,31 @@ FollowingLoop::FollowingLoop(const Config& cfg)
       pipeline_(cfg),
       use_tracker_(resolve(cfg.fusion.odom_tracker, cfg.method)),
       tracker_(cfg.fusion.tracker, resolve(cfg.fusion.heading_from_walking, cfg.method)),
-      kinematics_(cfg.base) {
+      kinematics_(cfg.base),
+      health_(cfg) {
   detections_.reserve(64);
   poses_.reserve(64);
+  camera_capture_s_.assign(cfg.cameras.size(), -std::numeric_limits<double>::infinity());
+  camera_newest_s_ = camera_capture_s_;
+  leg_tag_z_m_.fill(std::nan(""));
 }
 
 const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> frames,
-                                      const BaseStatus& status, bool operator_estop) {
+                                      const BaseStatus& status, const TickInputs& inputs) {
   // Perception: detections in raw pixels from every frame (running the detector on images).
   detections_.clear();
   double newest_capture_s = -1.0;
   for (const CameraFrame& frame : frames) {
+    // A frame no newer than its camera's frames of earlier ticks (a frozen driver repeating
+    // its last frame) is no new sighting: skipped, so a frozen camera is one that delivers
+    // nothing.
+    if (frame.camera >= 0 && static_cast<std::size_t>(frame.camera) < camera_capture_s_.size()) {
+      const auto c = static_cast<std::size_t>(frame.camera);
+      if (frame.t_capture_s <= camera_capture_s_[c]) continue;
+      camera_newest_s_[c] = std::max(camera_newest_s_[c], frame.t_capture_s);
+    }
     newest_capture_s = std::max(newest_capture_s, frame.t_capture_s);
+    const std::size_t n_before = detections_.size();
     if (frame.has_image) {
       if (!detector_) detector_ = std::make_unique<Detector>(cfg_.tags.family, cfg_.detector);
       for (TagDetection d : detector_->detect(frame.image, frame.camera)) {
@@ -35,7 +49,9 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
     } else {
       detections_.insert(detections_.end(), frame.detections.begin(), frame.detections.end());
     }
+    health_.add_frame(frame.camera, static_cast<int>(detections_.size() - n_before));
   }
+  std::copy(camera_newest_s_.begin(), camera_newest_s_.end(), camera_capture_s_.begin());
   poses_.clear();
   for (const TagDetection& d : detections_) {
     if (d.camera < 0 || d.camera >= static_cast<int>(cfg_.cameras.size())) continue;
@@ -55,11 +71,30 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   // the fusion and the tracker need the robot's pose at the capture time.
   WheelSpeeds w_meas{};
   for (std::size_t i = 0; i < 4; ++i) w_meas[i] = status.w_meas_radps[i];
-  const BodyTwist twist_meas = status.valid ? kinematics_.forward(w_meas) : BodyTwist{};
+  // A lost link's STATUS is stale (the wheel speeds before the silence) while the MCU brakes
+  // the wheels: integrating it would drive the odometry, and the person's track in the odom
+  // frame, on by a phantom motion. Without a live STATUS the robot counts as still.
+  const BodyTwist twist_meas =
+      status.valid && status.link_ok ? kinematics_.forward(w_meas) : BodyTwist{};
   odometry_.integrate(t_s, twist_meas);
 
   const Pose2 X_odom_body_capture = odometry_.pose_at(t_estimate_s);
   const FusionOutput& fused = fusion_.update(t_estimate_s, poses_, &X_odom_body_capture);
+
+  // Camera health: the legs at the height of their newest used tag, and whether this tick
+  // fixed them (a camera whose view holds a leg that other cameras track should see tags).
+  for (const DetectionRecord& d : fused.detections) {
+    if (d.used && d.leg != Leg::kNone)
+      leg_tag_z_m_[static_cast<std::size_t>(d.leg)] = d.X_body_tag.translation().z();
+  }
+  std::array<LegObservation, 2> legs_seen{};
+  for (std::size_t k = 0; k < legs_seen.size(); ++k) {
+    const LegEstimate& leg = fused.legs[k];
+    legs_seen[k].p_body = Vec3(leg.z.x, leg.z.y, leg_tag_z_m_[k]);
+    legs_seen[k].yaw_rad = leg.z.theta;
+    legs_seen[k].detected = leg.n_used > 0;
+  }
+  const std::span<const CameraHealthEvent> health_events = health_.update(t_s, legs_seen);
 
   // The estimate the controller acts on: the low-passed P_hc in the body frame (paper), or the
   // person tracker in the odom frame, fed at the frames' capture time and predicted to now.
@@ -97,12 +132,15 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   in.left_seen = fused.leg(Leg::kLeft).n_used > 0;
   // Bench Test 2 has one tag for the whole person: seeing it is seeing the person.
   in.right_seen = cfg_.fusion.single_leg ? in.left_seen : fused.leg(Leg::kRight).n_used > 0;
-  in.operator_estop = operator_estop;
+  in.operator_estop = inputs.operator_estop;
+  in.operator_reset = inputs.operator_reset;
+  in.loop_stalled = inputs.stalled;
   in.base.valid = status.valid;
   in.base.link_ok = status.link_ok;
   in.base.estop_active = status.estop_active;
   in.base.remote_stop = status.remote_stop;
   in.base.motor_fault = status.motor_fault;
+  in.base.watchdog_tripped = status.watchdog_tripped;
   for (std::size_t i = 0; i < 4; ++i) in.base.w_meas_radps[i] = status.w_meas_radps[i];
   in.base.force_x_n = status.force_n.x();
   in.base.force_y_n = status.force_n.y();
@@ -123,6 +161,14 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   record_.X_odom_body = odometry_.pose();
   record_.command = &command_;
   record_.status = status;
+  record_.health_events = health_events;
+  record_.camera_health = health_.status();
+  ++stats_.ticks;
+  stats_.overruns += inputs.overrun ? 1 : 0;
+  stats_.stalls += inputs.stalled ? 1 : 0;
+  if (inputs.late_s > stats_.max_late_s) stats_.max_late_s = inputs.late_s;
+  record_.late_s = inputs.late_s;
+  record_.loop = stats_;
   WheelCommand& wc = record_.wheel_command;
   for (std::size_t i = 0; i < 4; ++i) wc.w_radps[i] = command_.w_radps[i];
   wc.enable = command_.enable;
@@ -134,21 +180,38 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
 long run_following(Clock& clock, CameraSource& cameras, BaseBackend& base, FollowingLoop& loop,
                    TickObserver& observer, const RunLimits& limits) {
   const double dt_s = loop.config().dt_s();
+  // The MCU's watchdog timeout (protocol.md: 0 means the default, 100 ms).
+  const int timeout_ms = loop.config().base.command_timeout_ms;
+  const double stall_s = (timeout_ms > 0 ? timeout_ms : 100) * 1e-3;
   std::vector<CameraFrame> frames;
   frames.reserve(8);
   long ticks = 0;
+  long slot = 0;  // the schedule's period index: t0 + slot dt + phase
   const double t0_s = clock.now_s();
   TickAligner aligner(dt_s);
   double phase_s = 0.0;  // added to the tick schedule by the aligner
+  double t_prev_s = 0.0;
   for (;;) {
-    const double t_s = t0_s + static_cast<double>(ticks) * dt_s + phase_s;
-    if (limits.duration_s > 0.0 && t_s - t0_s > limits.duration_s + 1e-9) break;
+    const double t_sched_s = t0_s + static_cast<double>(slot) * dt_s + phase_s;
+    if (limits.duration_s > 0.0 && t_sched_s - t0_s > limits.duration_s + 1e-9) break;
     if (limits.stop_flag != nullptr && *limits.stop_flag != 0) break;
-    clock.sleep_until(t_s);
+    clock.sleep_until(t_sched_s);
+    // The tick runs at the time it really wakes (the scheduled one, or later on a loaded
+    // machine); a clock that reads earlier than the schedule is taken at the schedule.
+    const double now_s = clock.now_s();
+    const double t_s = now_s > t_sched_s ? now_s : t_sched_s;
+    TickInputs in;
+    in.late_s = t_s - t_sched_s;
+    in.overrun = in.late_s > dt_s;
+    in.stalled = ticks > 0 && t_s - t_prev_s > stall_s;
     if (!cameras.read(t_s, frames)) break;
     const BaseStatus status = base.read(t_s);
-    const bool estop = limits.estop_flag != nullptr && *limits.estop_flag;
-    const TickRecord& record = loop.tick(t_s, frames, status, estop);
+    in.operator_estop = limits.estop_flag != nullptr && *limits.estop_flag != 0;
+    if (limits.reset_flag != nullptr && *limits.reset_flag != 0) {
+      *limits.reset_flag = 0;
+      in.operator_reset = true;
+    }
+    const TickRecord& record = loop.tick(t_s, frames, status, in);
     if (loop.config().align_ticks_to_frames) phase_s += aligner.observe(frames);
     if (limits.hold_still) {
       WheelCommand hold;
@@ -159,6 +222,14 @@ long run_following(Clock& clock, CameraSource& cameras, BaseBackend& base, Follo
     }
     observer.on_tick(record);
     ++ticks;
+    t_prev_s = t_s;
+    // The next slot; after an overrun, the first boundary after now (the missed ones are
+    // dropped, not run back to back).
+    ++slot;
+    if (in.overrun) {
+      const double behind = std::floor((t_s - t0_s - phase_s) / dt_s) + 1.0;
+      if (behind > static_cast<double>(slot)) slot = static_cast<long>(behind);
+    }
   }
   // Leave the wheels braked: enable cleared (the MCU holds them at zero).
   WheelCommand stop;

@@ -102,5 +102,84 @@ TEST(FollowingLoop, ASingleTagsDriftingYawDoesNotTurnTheRobotBesideAStandingUser
   EXPECT_LT(max_wz_single, 0.15);
 }
 
+// Camera health through the loop: a user stands beside the robot facing forward, calves at
+// (0.30, 0.55) and (0.30, 0.35) (where the synthetic detections find the left leg's two tags
+// in cam0 and in cam1, the right leg's in cam0 only), every camera delivers a frame each
+// tick, and cam0's frames hold no tags (covered) while cam1 still sees the far leg, whose
+// tags face cam0. The loop gives the monitor the fusion's legs at the height of their tags:
+// cam0 raises "no tags" after health.no_tags_timeout_s (2 s) and nothing else is raised.
+// With cam0's tags kept (the control), nothing at all.
+std::vector<CameraHealthEvent> health_events_standing_user(bool cam0_covered, int* cam0_tags_seen) {
+  const Config cfg = default_config();
+  FollowingLoop loop(cfg);
+  const Pose3 X_body_left = pose_from_xyz_rpy(Vec3(0.30, 0.55, 0.30), Vec3::Zero());
+  const Pose3 X_body_right = pose_from_xyz_rpy(Vec3(0.30, 0.35, 0.30), Vec3::Zero());
+  std::vector<CameraHealthEvent> events;
+  std::vector<CameraFrame> frames;
+  *cam0_tags_seen = 0;
+  for (int i = 0; i < static_cast<int>(3.0 * cfg.rate_hz); ++i) {
+    const double t = i / cfg.rate_hz;
+    frames.clear();
+    for (int cam = 0; cam < 4; ++cam) frames.push_back(CameraFrame{cam, t - 0.02, false, {}, {}});
+    add_leg_detections(cfg, Leg::kLeft, X_body_left, t - 0.02, frames);
+    add_leg_detections(cfg, Leg::kRight, X_body_right, t - 0.02, frames);
+    *cam0_tags_seen += static_cast<int>(frames[0].detections.size());
+    if (cam0_covered) frames[0].detections.clear();
+    const TickRecord& r = loop.tick(t, frames, still_base(t));
+    events.insert(events.end(), r.health_events.begin(), r.health_events.end());
+    EXPECT_EQ(r.camera_health.size(), 4u);
+  }
+  return events;
+}
+
+TEST(FollowingLoop, ACoveredCameraWithALegInViewRaisesAHealthEvent) {
+  int cam0_tags = 0;
+  const std::vector<CameraHealthEvent> covered = health_events_standing_user(true, &cam0_tags);
+  ASSERT_GT(cam0_tags, 0);  // uncovered, cam0 sees the user
+  ASSERT_EQ(covered.size(), 1u);
+  EXPECT_EQ(covered[0].camera, 0);
+  EXPECT_EQ(covered[0].kind, CameraHealthKind::kNoTags);
+  EXPECT_FALSE(covered[0].recovered);
+  EXPECT_NEAR(covered[0].t_s, default_config().health.no_tags_timeout_s, 1.5 / 120.0);
+  EXPECT_TRUE(health_events_standing_user(false, &cam0_tags).empty());
+}
+
+// A frozen camera (its driver repeating the last frame, with the old capture time) is not a
+// camera that sees the user: the repeated frames are no sighting, so the user is lost after
+// lost_timeout_s as with a dead camera (apps/canefollow/test/fault_matrix_test.cpp's
+// camera_frozen row in the closed loop). Frames of one camera sharing a capture time within
+// a tick still count.
+TEST(FollowingLoop, RepeatedFramesOfAFrozenCameraAreNoSighting) {
+  const Config cfg = default_config();
+  FollowingLoop loop(cfg);
+  const Pose3 X_body_left = pose_from_xyz_rpy(Vec3(0.40, 0.55, 0.30), Vec3::Zero());
+  const Pose3 X_body_right = pose_from_xyz_rpy(Vec3(0.30, 0.35, 0.30), Vec3::Zero());
+  const double dt = 1.0 / cfg.rate_hz;
+  std::vector<CameraFrame> frozen;
+  bool seen_after_freeze = false;
+  SafetyState state_at_end = SafetyState::kIdle;
+  for (int i = 0; i < static_cast<int>(3.0 * cfg.rate_hz); ++i) {
+    const double t = i * dt;
+    std::vector<CameraFrame> frames;
+    if (t < 1.5) {
+      add_leg_detections(cfg, Leg::kLeft, X_body_left, t - 0.02, frames);
+      add_leg_detections(cfg, Leg::kRight, X_body_right, t - 0.02, frames);
+      frozen = frames;
+    } else {
+      frames = frozen;  // the same frames again, their capture time of 1.5 s ago
+    }
+    const TickRecord& r = loop.tick(t, frames, still_base(t));
+    if (t < 1.5) {
+      ASSERT_GT(r.fusion->leg(Leg::kLeft).n_used, 0) << "t = " << t;
+    } else {
+      seen_after_freeze = seen_after_freeze || r.fusion->leg(Leg::kLeft).n_used > 0 ||
+                          r.fusion->leg(Leg::kRight).n_used > 0;
+    }
+    state_at_end = r.command->state;
+  }
+  EXPECT_FALSE(seen_after_freeze);
+  EXPECT_NE(state_at_end, SafetyState::kFollowing);
+}
+
 }  // namespace
 }  // namespace canefollow

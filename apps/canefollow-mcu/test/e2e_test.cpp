@@ -174,18 +174,41 @@ TEST(McuEndToEnd, CommandedWheelSpeedsAreReached) {
   EXPECT_EQ(mcu.stop(), 0);                    // SIGTERM: clean exit
 }
 
+// The achieved timing of a real-time measurement: the host loop's longest gap between reads
+// (0.5 ms polls on an idle machine) and the longest gap between STATUS arrivals (4 ms from a
+// timely canefollow-mcu), from the link's start to the end of the measurement.
+struct TimingSeen {
+  double last_read_s = -1.0, last_status_s = -1.0;
+  double max_read_gap_ms = 0.0, max_status_gap_ms = 0.0;
+  void observe(double t_s, const BaseStatus& s) {
+    if (last_read_s >= 0.0) max_read_gap_ms = std::max(max_read_gap_ms, 1e3 * (t_s - last_read_s));
+    last_read_s = t_s;
+    if (s.valid && s.t_received_s != last_status_s) {
+      if (last_status_s >= 0.0)
+        max_status_gap_ms = std::max(max_status_gap_ms, 1e3 * (s.t_received_s - last_status_s));
+      last_status_s = s.t_received_s;
+    }
+  }
+};
+
 void watchdog_trip(std::uint16_t timeout_ms) {
   McuProcess mcu;
   ASSERT_TRUE(mcu.running());
   Host host(mcu.path());
   ASSERT_TRUE(host.wait_link());
-  host.run(0.5, command({48.0, 48.0, -48.0, -48.0}, true, false, timeout_ms));
+  TimingSeen seen;
+  host.run(0.5, command({48.0, 48.0, -48.0, -48.0}, true, false, timeout_ms), true,
+           [&](double t, const BaseStatus& s) {
+             seen.observe(t, s);
+             return false;
+           });
   ASSERT_FALSE(host.status_.watchdog_tripped);
   ASSERT_NEAR(host.status_.w_meas_radps[0], 48.0, 0.2);
   // Commands stop; the STATUS stream goes on.
   const double last_cmd_s = host.last_write_s_;
   double trip_s = -1.0;
   host.run(1.0, {}, false, [&](double t, const BaseStatus& s) {
+    seen.observe(t, s);
     if (s.watchdog_tripped) trip_s = t;
     return s.watchdog_tripped;
   });
@@ -200,15 +223,29 @@ void watchdog_trip(std::uint16_t timeout_ms) {
   const double rest_ms = (rest_s - trip_s) * 1e3;
   std::printf(
       "[measured] watchdog timeout %u ms: tripped %.1f ms after the last command, wheels "
-      "at rest (< 0.1 rad/s) %.1f ms after the trip\n",
-      timeout_ms, trip_ms, rest_ms);
-  // Trips at timeout_ms; seen by the host one STATUS later (4 ms at 250 Hz) plus the 2 ms
-  // tick and the pty; 15 ms of slack for a loaded machine. Early by up to a late wake: the
-  // host process runs the firmware's 2 ms ticks with catch-up after a late wake, so a command
-  // that arrived during the wake is read on a catch-up tick whose simulated time is earlier
-  // (seen once in a CI run under load: 98.3 ms for 100); 5 ms allows that, one tick is 2.
-  EXPECT_GE(trip_ms, timeout_ms - 5.0);
-  EXPECT_LE(trip_ms, timeout_ms + 20.0);
+      "at rest (< 0.1 rad/s) %.1f ms after the trip; host reads up to %.1f ms apart, STATUS "
+      "up to %.1f ms apart\n",
+      timeout_ms, trip_ms, rest_ms, seen.max_read_gap_ms, seen.max_status_gap_ms);
+  // How late this run was: the host's reads beyond their 0.5 ms poll, canefollow-mcu's STATUS
+  // beyond its 4 ms period. A machine too busy to keep real time cannot measure a 40 ms
+  // timeout (two busy processes beside this test on 2 cores: 94 ms read for 40): beyond 10 ms
+  // of lateness the test says so and skips.
+  const double slack_ms = std::max({0.0, seen.max_read_gap_ms - 0.5, seen.max_status_gap_ms - 4.0});
+  constexpr double kMaxSlackMs = 10.0;
+  if (slack_ms > kMaxSlackMs) {
+    GTEST_SKIP() << "[not measured] the machine could not keep real time: host reads up to "
+                 << seen.max_read_gap_ms << " ms apart, STATUS up to " << seen.max_status_gap_ms
+                 << " ms apart (" << slack_ms << " ms late, allowed " << kMaxSlackMs
+                 << "); the trip read " << trip_ms << " ms for " << timeout_ms;
+  }
+  // Trips at timeout_ms, seen by the host at the next STATUS (one every 4 ms at 250 Hz) after
+  // the 2 ms tick that trips, plus the pty and the host's 0.5 ms poll: within 4 + 2 + 1 ms
+  // after it, plus the lateness measured (on an idle machine 0.7-3.0 ms after, 0-3 ms of
+  // lateness). Early by at most one tick (2 ms: a command is stamped within the tick it
+  // arrives in) and by canefollow-mcu's lateness (a command read on a catch-up tick gets its
+  // earlier simulated time: 98.3 ms for 100 was seen under load).
+  EXPECT_GE(trip_ms, timeout_ms - 2.0 - slack_ms);
+  EXPECT_LE(trip_ms, timeout_ms + 7.0 + slack_ms);
   EXPECT_LE(rest_ms, 200.0);  // from full speed within 200 ms (protocol.md)
   EXPECT_TRUE(host.base_.read(host.now()).watchdog_tripped);  // stays until enable
 }

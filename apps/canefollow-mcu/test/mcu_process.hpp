@@ -2,6 +2,7 @@
 // canefollow-mcu --pty as a child process of a test: its first stdout line is the pty's path.
 // Shared by the MCU's own end-to-end tests and the serial trial of `canefollow sim`; the
 // including target defines CANEFOLLOW_MCU_BIN.
+#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
@@ -18,13 +19,19 @@ namespace canefollow::test {
 
 class McuProcess {
  public:
-  explicit McuProcess(std::vector<std::string> extra_args = {}) {
+  /// `stderr_path`: a file for the child's standard error (its exit report), else the test's.
+  explicit McuProcess(std::vector<std::string> extra_args = {},
+                      const std::string& stderr_path = {}) {
     int out[2];
     if (::pipe(out) != 0) return;
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_adddup2(&fa, out[1], STDOUT_FILENO);
     posix_spawn_file_actions_addclose(&fa, out[0]);
+    if (!stderr_path.empty()) {
+      posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, stderr_path.c_str(),
+                                       O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    }
     std::vector<std::string> args{CANEFOLLOW_MCU_BIN, "--pty", "--duration", "60"};
     args.insert(args.end(), extra_args.begin(), extra_args.end());
     std::vector<char*> argv;

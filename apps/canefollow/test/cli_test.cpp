@@ -103,8 +103,97 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"base", "--base bogus", "", "--base"},
         BadInput{"scenario", "--scenario nosuch", "", "nosuch"},
         BadInput{"unknown_key", "--config bad.yaml", "filter:\n  cutof_hz: 5.0\n", "cutof_hz"},
-        BadInput{"cutoff", "--config bad.yaml", "filter:\n  cutoff_hz: 100\n", "filter.cutoff_hz"}),
+        BadInput{"cutoff", "--config bad.yaml", "filter:\n  cutoff_hz: 100\n", "filter.cutoff_hz"},
+        // Issue 13: accepted silently (-1 became 2^64 - 1, larger seeds saturated), or a hang.
+        BadInput{"seed_negative", "--seed -1", "", "--seed"},
+        BadInput{"seed_too_large", "--seed 18446744073709551616", "", "--seed"},
+        BadInput{"duration_huge", "--duration 1e300", "", "--duration"},
+        BadInput{"rate_huge", "--config bad.yaml", "rate_hz: 1e6\n", "rate_hz"},
+        BadInput{"speed_huge", "--config bad.yaml", "limits: {max_speed_mps: 1e300}\n",
+                 "limits.max_speed_mps"},
+        // Passed the table and failed later (exit 1): the detector's range, termios rates.
+        BadInput{"decimate", "--config bad.yaml", "detector: {decimate: 300}\n",
+                 "detector.decimate"},
+        BadInput{"baud", "--config bad.yaml", "base: {serial: {baud: 12345}}\n",
+                 "base.serial.baud"},
+        BadInput{"reacquire", "--config bad.yaml", "safety: {reacquire_s: 0}\n",
+                 "safety.reacquire_s"},
+        // A camera 2 rows high crashed libapriltag in image mode (exit 139).
+        BadInput{"camera_height", "--sensing image --config bad.yaml",
+                 "cameras:\n  - {name: a, width: 640, height: 2, fx: 300, fy: 300, cx: 319.5, "
+                 "cy: 0.5, distortion: [0, 0, 0, 0, 0], X_body_cam: {xyz_m: [0, 0, 0.3], "
+                 "rpy_deg: [-90, 0, 0]}}\n",
+                 "cameras[0].height"},
+        // A camera index beyond the config's cameras exited 1 without the file's name.
+        BadInput{"scenario_camera", "--scenario bad.yaml",
+                 "path:\n  - {type: line, length_m: 5}\nevents:\n"
+                 "  - {type: camera_fail, t_s: 1, duration_s: 1, camera: 9}\n",
+                 "bad.yaml: events[0].camera = 9"},
+        BadInput{"scenario_duplicate", "--scenario bad.yaml",
+                 "path:\n  - {type: line, length_m: 5}\npath:\n  - {type: line, length_m: 50}\n",
+                 "duplicate key 'path'"},
+        BadInput{"bench_tag_id", "--scenario bad.yaml",
+                 "kind: bench-tag\nbench_tag:\n  tag_id: 7\n  motions:\n"
+                 "    - {vx_mps: 0.1, duration_s: 1}\n",
+                 "bench_tag.tag_id = 7"},
+        BadInput{"out", "--out /proc/canefollow/x", "", "--out"}),
     [](const ::testing::TestParamInfo<BadInput>& p) { return std::string(p.param.name); });
+
+// --duration -5 printed DBL_MAX in full (CLI::PositiveNumber's range): a short line now.
+TEST(Cli, NegativeDurationMessageIsShort) {
+  const fs::path dir = fresh_dir("cli_duration_negative");
+  const RunResult r = run_canefollow("sim --duration -5", dir);
+  EXPECT_EQ(r.status, 2);
+  const std::vector<std::string> lines = nonempty_lines(r.err);
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_EQ(lines[0],
+            "canefollow: --duration: '-5' is not allowed; allowed: a number of seconds in (0, "
+            "86400]");
+}
+
+TEST(Cli, UnknownSubcommandIsNamed) {
+  const fs::path dir = fresh_dir("cli_unknown_subcommand");
+  const RunResult r = run_canefollow("frobnicate --seed 3", dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err,
+            "canefollow: 'frobnicate' is not a subcommand; allowed: sim, detect, experiment, run, "
+            "replay\n");
+}
+
+// `--config FIFO` blocked in open() for ever, and a scenario FIFO too: both are refused
+// (exit 2) before they are opened. The command runs under `timeout` so a regression fails
+// instead of hanging the suite.
+TEST(Cli, FifoConfigAndScenarioAreRefusedWithoutBlocking) {
+  const fs::path dir = fresh_dir("cli_fifo");
+  ASSERT_EQ(std::system(("mkfifo '" + (dir / "in.yaml").string() + "'").c_str()), 0);
+  for (const char* option : {"--config", "--scenario"}) {
+    SCOPED_TRACE(option);
+    const RunResult r =
+        run_canefollow(std::string("sim --quiet --no-figures --duration 1 ") + option + " in.yaml",
+                       dir, "timeout 20 ");
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("not a regular file (a FIFO)"), std::string::npos) << r.err;
+  }
+}
+
+// `experiment --methods ""` ran no trial and exited 0.
+TEST(CliExperiment, EmptyMethodsListIsRefused) {
+  const fs::path dir = fresh_dir("cli_experiment_methods");
+  const RunResult r = run_canefollow("experiment test1 --methods '' --out out --no-figures", dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--methods: '' names no method"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "out" / "results.csv"));
+}
+
+// bench-velocity ran its whole 353 s profile whatever --duration said.
+TEST(Cli, DurationCutsTheBenchVelocityScenario) {
+  const fs::path dir = fresh_dir("cli_bench_duration");
+  const RunResult r = run_canefollow(
+      "sim --scenario bench-velocity --duration 0.5 --quiet --no-figures --json --out out", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Json summary = Json::parse(r.out);
+  EXPECT_LE(summary["duration_s"].number, 0.51);
+}
 
 /// The ids of a library test file (`id, (x0 y0), ...` per line).
 std::vector<int> expected_ids(const fs::path& txt) {
@@ -188,6 +277,31 @@ TEST(CliDetect, CornersMatchTheLibraryWithEdgeRefinementOff) {
     }
     EXPECT_TRUE(found) << "no detection within 0.15 px of: " << line;
   }
+}
+
+// libapriltag segfaulted (exit 139) on an image 2 rows high or less after decimation: such an
+// image is named with its size on stderr (exit 2) and the other images are still processed.
+TEST(CliDetect, ImageTooSmallForTheDecimationIsNamedAndTheOthersProcessed) {
+  const fs::path dir = fresh_dir("cli_detect_small");
+  // Binary PGMs: 100x2 px, and 5x5 px (2 rows at decimate 1.5).
+  write_text(dir / "wide.pgm", "P5 100 2 255\n" + std::string(200, '\x80'));
+  write_text(dir / "tiny.pgm", "P5 5 5 255\n" + std::string(25, '\x80'));
+  const fs::path good = photos().back();
+  RunResult r = run_canefollow("detect --json wide.pgm " + quoted(good), dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("image 'wide.pgm' is 100x2 px: too small for --decimate 1 (allowed: at "
+                       "least 8x8 px"),
+            std::string::npos)
+      << r.err;
+  fs::path txt = good;
+  txt.replace_extension(".txt");
+  EXPECT_EQ(Json::parse(r.out).items.size(), expected_ids(txt).size());
+  r = run_canefollow("detect --decimate 1.5 tiny.pgm", dir);
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("image 'tiny.pgm' is 5x5 px: too small for --decimate 1.5 (allowed: at "
+                       "least 12x12 px"),
+            std::string::npos)
+      << r.err;
 }
 
 TEST(CliDetect, UnreadableImageIsNamedAndExitsTwoAfterTheOthers) {

@@ -69,12 +69,15 @@ struct RunResult {
 
 #ifdef CANEFOLLOW_BIN
 /// Runs `canefollow ARGS` (ARGS already shell-quoted where needed) in `dir`, capturing its
-/// standard output and error into files of that folder.
-inline RunResult run_canefollow(const std::string& args, const std::filesystem::path& dir) {
+/// standard output and error into files of that folder. `prefix` goes before the program
+/// (e.g. "timeout 20 ").
+inline RunResult run_canefollow(const std::string& args, const std::filesystem::path& dir,
+                                const std::string& prefix = "") {
   const std::filesystem::path out = dir / "stdout.txt";
   const std::filesystem::path err = dir / "stderr.txt";
-  const std::string cmd = "cd '" + dir.string() + "' && '" + std::string(CANEFOLLOW_BIN) + "' " +
-                          args + " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
+  const std::string cmd = "cd '" + dir.string() + "' && " + prefix + "'" +
+                          std::string(CANEFOLLOW_BIN) + "' " + args + " >'" + out.string() +
+                          "' 2>'" + err.string() + "' </dev/null";
   const int raw = std::system(cmd.c_str());
   RunResult r;
   r.status = (raw != -1 && WIFEXITED(raw)) ? WEXITSTATUS(raw) : -1;

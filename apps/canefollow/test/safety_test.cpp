@@ -411,5 +411,85 @@ TEST(Limits, EveryWalkingScenarioStaysWithinSpeedAndAcceleration) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// The operator's e-stop (scenario events estop and reset, docs/scenarios.md): the person
+// walks from 2 s and stands from 3 s to 9 s beside the robot. The e-stop engaged at 4 s for
+// 1 s latches (ISO 13850): a reset while it is engaged (4.5 s) is ignored, and released at 5 s
+// the robot stays in estop, wheels cut, until the reset at 7 s; then stopped, and following
+// again once the person is seen steadily (both legs: when they walk on at 9 s). Under the old
+// rule the release itself went to stopped.
+TEST(OperatorEstop, LatchesUntilTheResetAfterTheRelease) {
+  const std::string sc = scenario_file("estop_reset", R"(name: estop-reset
+description: "the operator's e-stop at 4 s for 1 s, a reset during it and one at 7 s"
+path:
+  - {name: straight, type: line, length_m: 40.0}
+speed: {mode: subject, trial: path1}
+events:
+  - {type: stop, t_s: 3.0, duration_s: 6.0}
+  - {type: estop, t_s: 4.0, duration_s: 1.0}
+  - {type: reset, t_s: 4.5}
+  - {type: reset, t_s: 7.0}
+)");
+  const Trial t = run_scenario("estop_reset", sc, 12.0);
+  const double dt = t.cfg.dt_s();
+  const auto engaged = find_event(t.result, "following", "estop", 3.0, "operator e-stop");
+  ASSERT_TRUE(engaged.has_value()) << events_text(t.result);
+  EXPECT_NEAR(engaged->t_s, 4.0, 1.5 * dt);
+  const auto ignored = find_event(t.result, "estop", "estop", 4.0, "reset ignored");
+  ASSERT_TRUE(ignored.has_value()) << events_text(t.result);
+  EXPECT_NEAR(ignored->t_s, 4.5, 1.5 * dt);
+  const auto released = find_event(t.result, "estop", "estop", 4.0, "awaiting reset");
+  ASSERT_TRUE(released.has_value()) << events_text(t.result);
+  EXPECT_NEAR(released->t_s, 5.0, 1.5 * dt);
+  const auto reset = find_event(t.result, "estop", "stopped", 4.0, "e-stop reset");
+  ASSERT_TRUE(reset.has_value()) << events_text(t.result);
+  EXPECT_NEAR(reset->t_s, 7.0, 1.5 * dt);
+  const auto again = find_event(t.result, "stopped", "following", 7.0, "person reacquired");
+  ASSERT_TRUE(again.has_value()) << events_text(t.result);
+  EXPECT_GE(again->t_s, reset->t_s + t.cfg.safety.reacquire_s);
+  // From the e-stop to the reset: every tick in estop, with no commanded motion.
+  const std::vector<double> v = commanded_speed(t.log);
+  int rows = 0;
+  for (std::size_t i = 0; i < t.log.rows.size(); ++i) {
+    const double ti = t.log.num(i, "t_s");
+    // The log's times have 9 significant digits.
+    if (ti < engaged->t_s - 1e-6 || ti >= reset->t_s - 1e-6) continue;
+    ++rows;
+    EXPECT_EQ(t.log.cell(i, "safety_state"), "estop") << "t = " << ti;
+    EXPECT_EQ(v[i], 0.0) << "t = " << ti;
+  }
+  EXPECT_GT(rows, 350);  // 3 s at 120 Hz
+}
+
+// A loop stall (scenario event loop_stall: the tick due at 8 s comes 0.3 s late, longer than
+// the MCU's 100 ms command timeout) while following at walking speed: an overrun and a stall
+// in summary.json's `loop`, the event "loop stall" (stopping), and following again only after
+// a steady reacquire of reacquire_s (0.5 s) from the tick after it.
+TEST(LoopStall, IsCountedInTheSummaryStopsTheRobotAndNeedsASteadyReacquire) {
+  const std::string sc = scenario_file("loop_stall", R"(name: loop-stall
+description: "the loop starved for 0.3 s at 8 s while following"
+path:
+  - {name: straight, type: line, length_m: 40.0}
+speed: {mode: subject, trial: path1}
+events:
+  - {type: loop_stall, t_s: 8.0, duration_s: 0.3}
+)");
+  const Trial t = run_scenario("loop_stall", sc, 12.0);
+  EXPECT_EQ(t.result.loop_stalls, 1);
+  EXPECT_EQ(t.result.loop_overruns, 1);
+  EXPECT_NEAR(t.result.loop_max_late_s, 0.3, 0.01);
+  const Json s = Json::parse(read_text(t.result.out_dir / "summary.json"));
+  EXPECT_EQ(s["loop"]["stalls"].number, 1.0);
+  EXPECT_EQ(s["loop"]["overruns"].number, 1.0);
+  EXPECT_NEAR(s["loop"]["max_late_ms"].number, 300.0, 10.0);
+  EXPECT_EQ(s["loop"]["ticks"].number, static_cast<double>(t.log.rows.size()));
+  const auto stall = find_event(t.result, "following", "stopping", 7.0, "loop stall");
+  ASSERT_TRUE(stall.has_value()) << events_text(t.result);
+  EXPECT_NEAR(stall->t_s, 8.3, 0.02);
+  const auto back = find_event(t.result, "stopped", "following", stall->t_s, "reacquired");
+  ASSERT_TRUE(back.has_value()) << events_text(t.result);
+  EXPECT_GE(back->t_s, stall->t_s + t.cfg.safety.reacquire_s);
+}
+
 }  // namespace
 }  // namespace canefollow::e2e

@@ -61,7 +61,9 @@ inline void expect_within_limits(const Csv& log, const Config& cfg, const std::s
   }
   for (const char* w : {"cmd_w1_radps", "cmd_w2_radps", "cmd_w3_radps", "cmd_w4_radps"})
     for (double x : log.column(w)) ASSERT_TRUE(std::isfinite(x)) << what << ": " << w;
-  EXPECT_LE(v_max, cfg.limits.max_speed_mps + 1e-9) << what << " at t = " << t_v;
+  // The log's %.9g rounds each component of a 2 m/s command by up to 1e-8 m/s (measured
+  // 2.0000000036 at the speed limit).
+  EXPECT_LE(v_max, cfg.limits.max_speed_mps + 2e-8) << what << " at t = " << t_v;
   // The log's %.9g rounds a speed of ~1 m/s by up to 5e-9: a difference over one tick of
   // 1/120 s carries up to ~1.7e-6 m/s^2 of rounding (measured 1.07e-6 over the limit).
   EXPECT_LE(a_max, cfg.limits.max_accel_mps2 + 2e-6) << what << " at t = " << t_a;

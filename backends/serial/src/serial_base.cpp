@@ -1,7 +1,9 @@
 #include "canefollow/backends/serial_base.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -14,6 +16,7 @@ SerialBaseOptions SerialBaseOptions::from_config(const Config& config) {
   o.port = config.base.serial.port;
   o.baud = config.base.serial.baud;
   o.link_timeout_s = config.safety.link_timeout_s;
+  o.link_giveup_s = config.safety.link_giveup_s;
   return o;
 }
 
@@ -22,6 +25,10 @@ const SerialBaseOptions& checked(const SerialBaseOptions& o) {
   if (!(o.link_timeout_s > 0.0 && o.link_timeout_s <= 10.0)) {
     throw std::invalid_argument("safety.link_timeout_s: " + std::to_string(o.link_timeout_s) +
                                 " is outside (0, 10] s");
+  }
+  if (!(o.link_giveup_s > 0.0 && o.link_giveup_s <= 60.0)) {
+    throw std::invalid_argument("safety.link_giveup_s: " + std::to_string(o.link_giveup_s) +
+                                " is outside (0, 60] s");
   }
   return o;
 }
@@ -34,6 +41,49 @@ SerialBase::SerialBase(const SerialBaseOptions& options)
 
 bool SerialBase::link_ok(double t_s) const {
   return port_.is_open() && status_.valid && t_s - status_.t_received_s <= options_.link_timeout_s;
+}
+
+void SerialBase::track_link(double t_s, bool ok) {
+  if (!tracking_) {
+    tracking_ = true;
+    t_first_read_s_ = t_s;
+  }
+  if (ok) {
+    lost_ = false;
+    return;
+  }
+  if (!lost_) {
+    lost_ = true;
+    lost_had_status_ = status_.valid;
+    t_last_status_s_ = status_.t_received_s;
+    t_lost_s_ = status_.valid ? std::min(t_s, status_.t_received_s + options_.link_timeout_s)
+                              : t_first_read_s_;
+    lost_cause_ = port_.is_open() ? "STATUS silent" : port_.last_error();
+  }
+  if (!gave_up_ && t_s - t_lost_s_ >= options_.link_giveup_s) {
+    gave_up_ = true;
+    t_gave_up_s_ = t_s;
+    gave_up_state_ = port_.is_open() ? "open, STATUS silent" : port_.last_error();
+  }
+}
+
+std::string SerialBase::loss_report() const {
+  if (!gave_up_) return {};
+  char t[64];
+  std::string s;
+  if (lost_had_status_) {
+    std::snprintf(t, sizeof t, "%.2f s (", t_lost_s_);
+    s = "the serial link to the microcontroller on " + options_.port + " was lost at t = " + t +
+        lost_cause_;
+    std::snprintf(t, sizeof t, "; last STATUS at t = %.2f s)", t_last_status_s_);
+    s += t;
+  } else {
+    std::snprintf(t, sizeof t, "%.2f s", t_first_read_s_);
+    s = "no STATUS from the microcontroller on " + options_.port + " since the start at t = " + t;
+  }
+  std::snprintf(t, sizeof t, "%g s (at t = %.2f s: ", options_.link_giveup_s, t_gave_up_s_);
+  return s + " and not back within safety.link_giveup_s = " + t + gave_up_state_ +
+         "); the run was stopped, its last command disabling the wheels";
 }
 
 void SerialBase::after_reconnect() {
@@ -113,6 +163,7 @@ BaseStatus SerialBase::read(double t_s) {
   status_.host_rx_errors = decoder_.stats().dropped_total();
   status_.host_lost_frames = decoder_.stats().lost_frames;
   status_.link_ok = link_ok(t_s);
+  track_link(t_s, status_.link_ok);
   return status_;
 }
 

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -353,6 +354,99 @@ TEST(SerialBase, BadLinkTimeoutIsRejectedNamingTheKey) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("safety.link_timeout_s"), std::string::npos);
   }
+}
+
+// The give-up time (safety.link_giveup_s, docs/link.md): a link lost this long without coming
+// back is given up; the program then ends its run. Times are the injected clock's, so the
+// boundaries below are exact: lost at the hang-up seen at t = 1.01, given up from 1.01 + 1.
+TEST(SerialBase, ALinkLostLongerThanTheGiveUpTimeIsGivenUpAndReported) {
+  LinkDir dir;
+  auto mcu = std::make_unique<PtyMaster>();
+  dir.point_to(mcu->slave_path());
+  SerialBaseOptions o = options_for(dir.path());
+  o.link_giveup_s = 1.0;
+  SerialBase base(o);
+  mcu->write(frame(proto::Status{}, 0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(base.read(1.0).link_ok);
+  mcu.reset();  // the microcontroller's process killed: its end of the pty closes
+  dir.remove();
+  EXPECT_FALSE(base.read(1.01).link_ok);  // the hang-up: lost at 1.01
+  EXPECT_FALSE(base.read(1.5).link_ok);   // reconnect attempts fail meanwhile
+  EXPECT_FALSE(base.gave_up());
+  base.read(2.0);
+  EXPECT_FALSE(base.gave_up());  // 0.99 s
+  EXPECT_EQ(base.loss_report(), "");
+  base.read(2.011);
+  EXPECT_TRUE(base.gave_up());
+  const std::string report = base.loss_report();
+  EXPECT_NE(report.find(dir.path()), std::string::npos) << report;
+  EXPECT_NE(report.find("lost at t = 1.01 s"), std::string::npos) << report;
+  EXPECT_NE(report.find("hang-up"), std::string::npos) << report;
+  EXPECT_NE(report.find("safety.link_giveup_s = 1 s"), std::string::npos) << report;
+  EXPECT_EQ(report.find('\n'), std::string::npos);  // one line
+}
+
+TEST(SerialBase, ALinkBackWithinTheGiveUpTimeIsNotGivenUp) {
+  LinkDir dir;
+  auto mcu = std::make_unique<PtyMaster>();
+  dir.point_to(mcu->slave_path());
+  SerialBaseOptions o = options_for(dir.path());
+  o.link_giveup_s = 1.0;
+  SerialBase base(o);
+  mcu->write(frame(proto::Status{}, 0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(base.read(1.0).link_ok);
+  mcu.reset();
+  dir.remove();
+  EXPECT_FALSE(base.read(1.01).link_ok);
+  mcu = std::make_unique<PtyMaster>();  // the microcontroller restarted
+  dir.point_to(mcu->slave_path());
+  base.read(1.9);  // reopens
+  mcu->write(frame(proto::Status{}, 0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(base.read(1.95).link_ok);
+  // Silent again from 1.95: lost at 2.05 (the 0.1 s link timeout), a new second to give up.
+  EXPECT_FALSE(base.read(2.5).link_ok);
+  base.read(3.04);
+  EXPECT_FALSE(base.gave_up());
+  base.read(3.06);
+  EXPECT_TRUE(base.gave_up());
+  EXPECT_NE(base.loss_report().find("STATUS silent"), std::string::npos) << base.loss_report();
+}
+
+TEST(SerialBase, NoStatusEverIsGivenUpCountedFromTheFirstRead) {
+  PtyMaster mcu;  // opens, but nothing answers
+  SerialBaseOptions o = options_for(mcu.slave_path());
+  o.link_giveup_s = 0.5;
+  SerialBase base(o);
+  base.read(5.0);
+  base.read(5.49);
+  EXPECT_FALSE(base.gave_up());
+  base.read(5.5);
+  EXPECT_TRUE(base.gave_up());
+  EXPECT_NE(base.loss_report().find("no STATUS from the microcontroller"), std::string::npos)
+      << base.loss_report();
+}
+
+TEST(SerialBase, BadGiveUpTimeIsRejectedNamingTheKey) {
+  for (double bad : {0.0, -1.0, 61.0, std::nan("")}) {
+    SerialBaseOptions o = options_for("/dev/null");
+    o.link_giveup_s = bad;
+    try {
+      SerialBase base(o);
+      ADD_FAILURE() << "no exception for " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("safety.link_giveup_s"), std::string::npos);
+    }
+  }
+}
+
+TEST(SerialBase, TakesTheGiveUpTimeFromConfig) {
+  Config config = default_config();
+  config.safety.link_giveup_s = 7.5;
+  EXPECT_EQ(SerialBaseOptions::from_config(config).link_giveup_s, 7.5);
+  EXPECT_EQ(SerialBaseOptions::from_config(default_config()).link_giveup_s, 2.0);
 }
 
 }  // namespace

@@ -85,13 +85,18 @@ GeometricCameras::GeometricCameras(const Config& config, const CameraSensingPara
   if (config_.cameras.empty()) throw std::invalid_argument("config: cameras is empty");
   const int n = static_cast<int>(config_.cameras.size());
   for (const Event& e : events_) {
-    if (e.type == EventType::kCameraFail && (e.camera < 0 || e.camera >= n)) {
+    const bool names_camera =
+        e.type == EventType::kCameraFail || e.type == EventType::kCameraFreeze;
+    if (names_camera && (e.camera < 0 || e.camera >= n)) {
       throw std::invalid_argument(
-          "scenario: events camera_fail camera = " + std::to_string(e.camera) +
-          " (the config has cameras 0 .. " + std::to_string(n - 1) + ")");
+          std::string("scenario: events ") +
+          (e.type == EventType::kCameraFail ? "camera_fail" : "camera_freeze") +
+          " camera = " + std::to_string(e.camera) + " (the config has cameras 0 .. " +
+          std::to_string(n - 1) + ")");
     }
   }
   for (const CameraConfig& c : config_.cameras) X_body_cam_.push_back(c.X_body_cam());
+  last_frame_.resize(config_.cameras.size());
   // Free-running cameras: each starts at its own phase of the frame period.
   schedule_.emplace(config_.cameras.size(),
                     FrameTiming{config_.rate_hz, params_.latency_s, params_.camera_latency_spread_s,
@@ -125,6 +130,13 @@ double tag_blur_px(const CameraConfig& cam, const Pose3& X_body_cam, const Scene
 bool GeometricCameras::camera_failed(int camera, double t) const {
   for (const Event& e : events_) {
     if (e.type == EventType::kCameraFail && e.camera == camera && e.active(t)) return true;
+  }
+  return false;
+}
+
+bool GeometricCameras::camera_frozen(int camera, double t) const {
+  for (const Event& e : events_) {
+    if (e.type == EventType::kCameraFreeze && e.camera == camera && e.active(t)) return true;
   }
   return false;
 }
@@ -320,6 +332,12 @@ void GeometricCameras::read(double t_s, const SceneHistory& history,
     const bool dropped = u01(rng_) < params_.drop_rate;
     const bool fake = u01(rng_) < params_.false_rate;
     if (dropped || camera_failed(cam, t_capture)) continue;
+    CameraFrame& last = last_frame_[static_cast<std::size_t>(cam)];
+    if (camera_frozen(cam, t_capture) && last.camera == cam) {
+      // A frozen camera (driver or USB hang): its last frame again, with its old capture time.
+      frames.push_back(last);
+      continue;
+    }
     const SceneSnapshot& scene = history.at_or_before(t_capture);
     CameraFrame frame;
     frame.camera = cam;
@@ -339,6 +357,7 @@ void GeometricCameras::read(double t_s, const SceneHistory& history,
                               }),
                dets.end());
     if (fake) add_false_detection(cam, dets);
+    last = frame;
     frames.push_back(std::move(frame));
   }
 }

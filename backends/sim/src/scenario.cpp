@@ -9,6 +9,8 @@
 #include <initializer_list>
 #include <sstream>
 
+#include "canefollow/config/config_yaml.hpp"
+
 namespace canefollow::sim {
 
 namespace {
@@ -30,7 +32,11 @@ class MapReader {
   // Every key of the map must be one of `allowed`.
   void only(std::initializer_list<const char*> allowed) const {
     for (const auto& kv : node_) {
-      const std::string key = kv.first.as<std::string>();
+      // A list or a map as a key (`{[a]: 1}`) has no name: refused here, not by yaml-cpp.
+      if (!kv.first.IsScalar()) {
+        fail(path_.empty() ? "(top level)" : path_, "has a key that is not a name");
+      }
+      const std::string key = kv.first.Scalar();
       const bool known =
           std::any_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; });
       if (!known) {
@@ -162,6 +168,8 @@ constexpr double kMaxTimeS = 24.0 * 3600.0;
 constexpr double kMaxSpeedMps = 2.5;   // beyond a fast walk: not this robot's use
 constexpr double kMaxGradePct = 15.0;  // steeper than any accessible path (ADA: 8.33 %)
 constexpr double kMaxLengthM = 100000.0;
+constexpr double kMinSweepStepMps = 0.01;
+constexpr double kMinBenchFrequencyHz = 0.01;
 
 void parse_path(const MapReader& top, Scenario& sc) {
   const YAML::Node list = sequence(top, "path");
@@ -231,9 +239,16 @@ void parse_speed(const MapReader& top, Scenario& sc) {
     sp.mode = SpeedProfile::Mode::kSteps;
     const double from = r.number("from_mps", 0.0, kMaxSpeedMps, 0.0, true, true);
     const double to = r.number("to_mps", 0.0, kMaxSpeedMps, 0.0, true, true);
-    const double step = r.number("step_mps", 0.0, kMaxSpeedMps, 0.0, true, true);
+    // At least 0.01 m/s: a finer step only multiplies the steps (1e-300 overflowed the
+    // count's conversion to int).
+    const double step = r.number("step_mps", kMinSweepStepMps, kMaxSpeedMps, 0.0, true);
     const double dur = r.number("step_duration_s", 1.0, kMaxTimeS, 0.0, true);
     const int n = static_cast<int>(std::floor(std::abs(to - from) / step + 1e-9)) + 1;
+    if (static_cast<double>(n) * dur > kMaxTimeS) {
+      r.fail("speed", "sweep lasts " + fmt_double(static_cast<double>(n) * dur) + " s (" +
+                          std::to_string(n) + " steps of step_duration_s); allowed: at most " +
+                          fmt_double(kMaxTimeS) + " s");
+    }
     const double sign = to >= from ? 1.0 : -1.0;
     for (int i = 0; i < n; ++i) {
       sp.steps.push_back(
@@ -248,8 +263,11 @@ void parse_events(const MapReader& top, Scenario& sc) {
   for (std::size_t i = 0; i < list.size(); ++i) {
     const MapReader r(list[i], "events[" + std::to_string(i) + "]", top.source());
     Event e;
-    const std::string type =
-        r.choice("type", {"hide_tags", "camera_fail", "stop", "stumble", "push"}, "", true);
+    const std::string type = r.choice(
+        "type",
+        {"hide_tags", "camera_fail", "stop", "stumble", "push", "camera_freeze", "link_stall",
+         "link_corrupt", "mcu_reset", "motor_fault", "loop_stall", "clock_jump", "estop", "reset"},
+        "", true);
     e.t_s = r.number("t_s", 0.0, kMaxTimeS, 0.0, true);
     if (type == "hide_tags") {
       r.only({"type", "t_s", "duration_s", "leg", "ids"});
@@ -294,6 +312,45 @@ void parse_events(const MapReader& top, Scenario& sc) {
       e.duration_s = 1.2;  // lurch 0.25 s, recovery about 1 s
       if (!r.has("lurch_m")) r.fail(r.key_path("lurch_m"), "missing ([forward, left] in m)");
       e.lurch_m = r.vector<2>("lurch_m", -0.5, 0.5);
+    } else if (type == "camera_freeze") {
+      r.only({"type", "t_s", "duration_s", "camera"});
+      e.type = EventType::kCameraFreeze;
+      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.camera = r.integer("camera", 0, 15, 0, true);
+    } else if (type == "link_stall") {
+      r.only({"type", "t_s", "duration_s"});
+      e.type = EventType::kLinkStall;
+      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+    } else if (type == "link_corrupt") {
+      r.only({"type", "t_s", "duration_s", "rate"});
+      e.type = EventType::kLinkCorrupt;
+      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.byte_error_rate = r.number("rate", 0.0, 1.0, 0.0, true, true);
+    } else if (type == "mcu_reset") {
+      r.only({"type", "t_s", "duration_s"});
+      e.type = EventType::kMcuReset;
+      // Held in reset and booting: a few ms for an STM32 without a bootloader's wait.
+      e.duration_s = r.number("duration_s", 0.0, 60.0, 0.05);
+    } else if (type == "motor_fault") {
+      r.only({"type", "t_s", "duration_s", "wheel"});
+      e.type = EventType::kMotorFault;
+      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.wheel = r.integer("wheel", 0, 3, 0, true);
+    } else if (type == "loop_stall") {
+      r.only({"type", "t_s", "duration_s"});
+      e.type = EventType::kLoopStall;
+      e.duration_s = r.number("duration_s", 0.0, 60.0, 0.0, true, true);
+    } else if (type == "estop") {
+      r.only({"type", "t_s", "duration_s"});
+      e.type = EventType::kEstop;
+      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+    } else if (type == "reset") {
+      r.only({"type", "t_s"});
+      e.type = EventType::kReset;
+    } else if (type == "clock_jump") {
+      r.only({"type", "t_s", "dt_s"});
+      e.type = EventType::kClockJump;
+      e.jump_s = r.number("dt_s", 0.0, 3600.0, 0.0, true, true);
     } else {
       r.only({"type", "t_s", "duration_s", "force_n"});
       e.type = EventType::kPush;
@@ -319,9 +376,15 @@ void parse_bench_velocity(const MapReader& top, Scenario& sc) {
                : axis == "y" ? BenchVelocitySegment::Axis::kY
                              : BenchVelocitySegment::Axis::kYaw;
     seg.amplitude = s.number("amplitude", 0.0, 3.0, 0.0, true, true);
-    seg.frequency_hz = s.number("frequency_hz", 0.0, 5.0, 0.0, true, true);
+    // At least 0.01 Hz (a 100 s period): 1e-300 made a segment 1e300 s long.
+    seg.frequency_hz = s.number("frequency_hz", kMinBenchFrequencyHz, 5.0, 0.0, true);
     seg.cycles = s.integer("cycles", 1, 1000, 5);
     sc.bench_velocity.push_back(seg);
+  }
+  if (sc.bench_duration_s() > kMaxTimeS) {
+    r.fail(r.key_path("segments"), "last " + fmt_double(sc.bench_duration_s()) +
+                                       " s with the pauses; allowed: at most " +
+                                       fmt_double(kMaxTimeS) + " s");
   }
 }
 
@@ -398,6 +461,26 @@ double Scenario::bench_duration_s() const {
   return 0.0;
 }
 
+double host_clock_offset_s(const Scenario& scenario, double t_world_s) {
+  // 1 us of tolerance: callers pass the world's time summed from its 2 ms steps.
+  double offset_s = 0.0;
+  for (const Event& e : scenario.events)
+    if (e.type == EventType::kClockJump && e.t_s <= t_world_s + 1e-6) offset_s += e.jump_s;
+  return offset_s;
+}
+
+bool operator_estop_at(const Scenario& scenario, double t_s) {
+  for (const Event& e : scenario.events)
+    if (e.type == EventType::kEstop && e.active(t_s)) return true;
+  return false;
+}
+
+bool operator_reset_in(const Scenario& scenario, double t_prev_s, double t_s) {
+  for (const Event& e : scenario.events)
+    if (e.type == EventType::kReset && e.t_s > t_prev_s && e.t_s <= t_s) return true;
+  return false;
+}
+
 const std::vector<std::string>& builtin_scenario_names() {
   static const std::vector<std::string> names = {
       "paper-path", "straight",    "walk",         "speed-sweep", "stop-and-go",
@@ -409,10 +492,10 @@ const std::vector<std::string>& builtin_scenario_names() {
 Scenario scenario_from_yaml_string(const std::string& yaml, const std::string& source) {
   YAML::Node root;
   try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::ParserException& e) {
-    throw ScenarioError("scenario " + source + ": YAML syntax error at line " +
-                        std::to_string(e.mark.line + 1) + ": " + e.msg);
+    // One document, no duplicate key: the configuration loader's check.
+    root = load_single_yaml_document(yaml, "");
+  } catch (const std::runtime_error& e) {
+    throw ScenarioError("scenario " + source + ": " + e.what());
   }
   const MapReader top(root, "", source);
   top.only({"name", "description", "kind", "start", "path", "speed", "start_delay_s", "duration_s",
@@ -480,11 +563,37 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
     throw ScenarioError("scenario '" + name_or_path + "': not a built-in name (" + list +
                         ") nor a readable file");
   }
-  std::ifstream in(file);
-  if (!in) throw ScenarioError("scenario " + file.string() + ": cannot read the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return scenario_from_yaml_string(ss.str(), file.string());
+  std::string text;
+  try {
+    // A regular file of at most kMaxInputFileBytes (a FIFO blocked, 50 MB took 100 s).
+    text = read_input_file(file.string());
+  } catch (const std::runtime_error& e) {
+    throw ScenarioError(std::string("scenario: ") + e.what());
+  }
+  return scenario_from_yaml_string(text, file.string());
+}
+
+void check_scenario_with_config(const Scenario& sc, const Config& cfg) {
+  const std::string where = "scenario " + sc.source_file + ": ";
+  const int n_cameras = static_cast<int>(cfg.cameras.size());
+  for (std::size_t i = 0; i < sc.events.size(); ++i) {
+    const Event& e = sc.events[i];
+    const bool names_camera =
+        e.type == EventType::kCameraFail || e.type == EventType::kCameraFreeze;
+    if (names_camera && (e.camera < 0 || e.camera >= n_cameras)) {
+      throw ScenarioError(where + "events[" + std::to_string(i) +
+                          "].camera = " + std::to_string(e.camera) +
+                          " is out of range (allowed 0 .. " + std::to_string(n_cameras - 1) +
+                          ", the config's " + std::to_string(n_cameras) + " cameras)");
+    }
+  }
+  // Test 2's tag is worn as t0 of the left calf (its attachment, its id).
+  if (sc.kind == ScenarioKind::kBenchTag && !cfg.tags.left_ids.empty() &&
+      sc.bench_tag_id != cfg.tags.left_ids[0]) {
+    throw ScenarioError(where + "bench_tag.tag_id = " + std::to_string(sc.bench_tag_id) +
+                        " is not the configured tag t0 (allowed: tags.left_ids[0] = " +
+                        std::to_string(cfg.tags.left_ids[0]) + ")");
+  }
 }
 
 }  // namespace canefollow::sim

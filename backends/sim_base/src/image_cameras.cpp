@@ -24,6 +24,7 @@ ImageCameras::ImageCameras(const Config& cfg, const SimWorld& world, std::uint64
     X_body_cam_.push_back(c.X_body_cam());
     lighting_.push_back(1.0);
   }
+  last_frame_.resize(cfg.cameras.size());
   schedule_.emplace(cfg.cameras.size(),
                     FrameTiming{cfg.rate_hz, params_.latency_s, params_.camera_latency_spread_s,
                                 params_.frame_jitter_s},
@@ -33,6 +34,12 @@ ImageCameras::ImageCameras(const Config& cfg, const SimWorld& world, std::uint64
 bool ImageCameras::camera_failed(int camera, double t_s) const {
   for (const Event& e : world_.scenario().events)
     if (e.type == EventType::kCameraFail && e.camera == camera && e.active(t_s)) return true;
+  return false;
+}
+
+bool ImageCameras::camera_frozen(int camera, double t_s) const {
+  for (const Event& e : world_.scenario().events)
+    if (e.type == EventType::kCameraFreeze && e.camera == camera && e.active(t_s)) return true;
   return false;
 }
 
@@ -61,6 +68,10 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
     lighting_[i] = std::clamp(lighting_[i] + drift(rng_), 0.7, 1.2);
     if (camera_failed(cam, scene.t_s)) continue;
     if (u01(rng_) < params_.drop_rate) continue;
+    if (camera_frozen(cam, scene.t_s) && last_frame_[i].camera == cam) {
+      frames.push_back(last_frame_[i]);  // the same image, its old capture time
+      continue;
+    }
     const Pose3 X_world_cam = scene.X_world_body * X_body_cam_[i];
     const Pose3 X_cam_world = X_world_cam.inverse();
     const Pose3 X_cam_world_before = (earlier.X_world_body * X_body_cam_[i]).inverse();
@@ -99,6 +110,7 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
     frame.t_capture_s = scene.t_s;
     frame.has_image = true;
     frame.image = renderers_[i].render(X_cam_world, tags_, cylinders_, settings, rng_);
+    last_frame_[i] = frame;  // shares the image (cv::Mat), no copy
     frames.push_back(std::move(frame));
   }
 }

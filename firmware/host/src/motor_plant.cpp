@@ -34,14 +34,20 @@ SimulatedBoard::SimulatedBoard(const FirmwareConfig& firmware, const MotorPlantC
     : motors_{MotorPlant(plant), MotorPlant(plant), MotorPlant(plant), MotorPlant(plant)},
       core_(firmware, {&motors_[0], &motors_[1], &motors_[2], &motors_[3]}) {}
 
-void SimulatedBoard::step(std::uint64_t now_us) {
+void SimulatedBoard::step(std::uint64_t now_us, bool core_running) {
   if (stepped_ && now_us > last_us_) {
     const double dt_s = static_cast<double>(now_us - last_us_) * 1e-6;
     for (MotorPlant& m : motors_) m.step(dt_s);
   }
   stepped_ = true;
   last_us_ = now_us;
-  core_.step(now_us);
+  if (core_running) core_.step(now_us);
+}
+
+void SimulatedBoard::power_cycle() {
+  const FirmwareConfig firmware = core_.config();
+  core_ = McuCore(firmware, {&motors_[0], &motors_[1], &motors_[2], &motors_[3]});
+  for (MotorPlant& m : motors_) m.set_current_a(0.0f);
 }
 
 double SimulatedBoard::wheel_speed_radps(Wheel w) const {

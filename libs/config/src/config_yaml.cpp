@@ -5,6 +5,7 @@
 // camera_table() / pid_params()) below: key path, member, allowed range, description.
 #include "canefollow/config/config_yaml.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -291,52 +293,114 @@ struct Codec<std::vector<int>> {
 // ---------------------------------------------------------------------------------------------
 // Rules (allowed ranges) and parameters
 
+/// The smallest and largest value a numeric rule allows, open ends given as the nearest
+/// allowed double (numeric_key_limits()).
+struct Bounds {
+  double lo = 0.0;
+  double hi = 0.0;
+};
+using MaybeBounds = std::optional<Bounds>;
+
+/// A rule without numeric bounds (strings, enums, id lists).
+struct NoBounds {
+  template <class Owner>
+  MaybeBounds operator()(const Owner&) const {
+    return std::nullopt;
+  }
+};
+
+/// Fixed bounds [lo, hi], whatever the other keys.
+auto fixed_bounds(double lo, double hi) {
+  return [lo, hi](const auto&) -> MaybeBounds { return Bounds{lo, hi}; };
+}
+
+/// The nearest double above / below `v` (an open end of a range).
+double above(double v) {
+  return std::nextafter(v, std::numeric_limits<double>::infinity());
+}
+double below(double v) {
+  return std::nextafter(v, -std::numeric_limits<double>::infinity());
+}
+
 /// What a parameter allows: `text` for the docs, `fails(owner, value)` says why a value is
-/// not allowed (or nothing). The owner is given for rules between keys.
-template <class F>
+/// not allowed (or nothing), `bounds(owner)` the numeric range it allows. The owner is given
+/// for rules between keys.
+template <class F, class B = NoBounds>
 struct Rule {
   std::string text;
   F fails;
+  B bounds{};
 };
 template <class F>
 Rule(const char*, F) -> Rule<F>;
 template <class F>
 Rule(std::string, F) -> Rule<F>;
+template <class F, class B>
+Rule(const char*, F, B) -> Rule<F, B>;
+template <class F, class B>
+Rule(std::string, F, B) -> Rule<F, B>;
+
+/// "[lo, hi]", "(lo, hi]", ...: built by appending (GCC 12 reports a false -Wrestrict on
+/// `"(" + std::string` once inlined here).
+std::string interval(char open, double lo, double hi, char close) {
+  std::string s(1, open);
+  s += num_text(lo);
+  s += ", ";
+  s += num_text(hi);
+  s += close;
+  return s;
+}
 
 auto any_value() {
   return Rule{"any", [](const auto&, const auto&) -> Why { return std::nullopt; }};
 }
-auto positive() {
-  return Rule{"> 0", [](const auto&, const auto& v) -> Why {
+// Unbounded above: a numeric key wants a physical upper bound (in_range and the rules below).
+[[maybe_unused]] auto positive() {
+  return Rule{"> 0",
+              [](const auto&, const auto& v) -> Why {
                 if (v > 0) return std::nullopt;
                 return "must be > 0";
-              }};
-}
-auto non_negative() {
-  return Rule{">= 0", [](const auto&, const auto& v) -> Why {
-                if (v >= 0) return std::nullopt;
-                return "must be >= 0";
-              }};
-}
-auto at_least(double lo) {
-  return Rule{">= " + num_text(lo), [lo](const auto&, const auto& v) -> Why {
-                if (v >= lo) return std::nullopt;
-                return "must be >= " + num_text(lo);
-              }};
+              },
+              fixed_bounds(above(0), std::numeric_limits<double>::infinity())};
 }
 auto in_range(double lo, double hi) {
-  const std::string text = "[" + num_text(lo) + ", " + num_text(hi) + "]";
-  return Rule{text, [lo, hi, text](const auto&, const auto& v) -> Why {
+  const std::string text = interval('[', lo, hi, ']');
+  return Rule{text,
+              [lo, hi, text](const auto&, const auto& v) -> Why {
                 if (v >= lo && v <= hi) return std::nullopt;
                 return "must be in " + text;
-              }};
+              },
+              fixed_bounds(lo, hi)};
 }
 auto above_up_to(double lo, double hi) {
-  const std::string text = "(" + num_text(lo) + ", " + num_text(hi) + "]";
-  return Rule{text, [lo, hi, text](const auto&, const auto& v) -> Why {
+  const std::string text = interval('(', lo, hi, ']');
+  return Rule{text,
+              [lo, hi, text](const auto&, const auto& v) -> Why {
                 if (v > lo && v <= hi) return std::nullopt;
                 return "must be in " + text;
-              }};
+              },
+              fixed_bounds(above(lo), hi)};
+}
+auto from_below(double lo, double hi) {
+  const std::string text = interval('[', lo, hi, ')');
+  return Rule{text,
+              [lo, hi, text](const auto&, const auto& v) -> Why {
+                if (v >= lo && v < hi) return std::nullopt;
+                return "must be in " + text;
+              },
+              fixed_bounds(lo, below(hi))};
+}
+/// Every element of a list of numbers (Vec3, distortion) in [lo, hi].
+auto each_in(double lo, double hi) {
+  const std::string text = "each in " + interval('[', lo, hi, ']');
+  return Rule{text,
+              [lo, hi, text](const auto&, const auto& v) -> Why {
+                for (double x : v) {  // Eigen 3.4 vectors iterate like std::array
+                  if (!(x >= lo && x <= hi)) return "must have " + text;
+                }
+                return std::nullopt;
+              },
+              fixed_bounds(lo, hi)};
 }
 auto non_empty() {
   return Rule{"not empty", [](const auto&, const std::string& v) -> Why {
@@ -344,20 +408,48 @@ auto non_empty() {
                 return "must not be empty";
               }};
 }
-auto min_not_above_max() {
-  return Rule{"min <= max", [](const auto&, const RangeConfig& r) -> Why {
+/// A [min, max] range with min <= max, both in [lo, hi].
+auto ordered_within(double lo, double hi) {
+  const std::string text = "min <= max, each in " + interval('[', lo, hi, ']');
+  return Rule{text,
+              [lo, hi](const auto&, const RangeConfig& r) -> Why {
+                if (!(r.min >= lo && r.min <= hi && r.max >= lo && r.max <= hi)) {
+                  return "must have min and max in " + interval('[', lo, hi, ']');
+                }
                 if (r.min <= r.max) return std::nullopt;
                 return "must have min <= max";
-              }};
+              },
+              fixed_bounds(lo, hi)};
 }
-/// A frequency of a discrete filter run at rate_hz: positive and below the Nyquist frequency.
-auto below_nyquist() {
-  return Rule{"(0, rate_hz / 2)", [](const Config& c, double v) -> Why {
-                if (v <= 0) return "must be > 0";
+/// A frequency of a discrete filter run at rate_hz: at least `lo` and below the Nyquist
+/// frequency.
+auto below_nyquist(double lo) {
+  return Rule{std::string(1, '[') + num_text(lo) + ", rate_hz / 2)",
+              [lo](const Config& c, double v) -> Why {
+                if (v < lo) return "must be >= " + num_text(lo) + " Hz";
                 if (v >= c.rate_hz / 2) {
                   return "must be below rate_hz / 2 = " + num_text(c.rate_hz / 2) + " Hz";
                 }
                 return std::nullopt;
+              },
+              [lo](const Config& c) -> MaybeBounds {
+                return Bounds{lo, below(c.rate_hz / 2)};
+              }};
+}
+/// The loop rate: [lo, hi]; as a bound also above twice every filter cutoff (whose own rules
+/// report a rate too low for them).
+auto loop_rate(double lo, double hi) {
+  const std::string text = interval('[', lo, hi, ']');
+  return Rule{text,
+              [lo, hi, text](const Config&, double v) -> Why {
+                if (v >= lo && v <= hi) return std::nullopt;
+                return "must be in " + text + " Hz";
+              },
+              [lo, hi](const Config& c) -> MaybeBounds {
+                const double cutoff =
+                    std::max({c.filter.cutoff_hz, c.control.pid_x.d_cutoff_hz,
+                              c.control.pid_y.d_cutoff_hz, c.control.pid_theta.d_cutoff_hz});
+                return Bounds{std::max(lo, above(2 * cutoff)), hi};
               }};
 }
 /// A principal point coordinate: inside the image, [0, size).
@@ -369,6 +461,52 @@ auto inside_image(Size size, const char* size_name) {
                 if (v >= 0 && v < extent) return std::nullopt;
                 return "must be inside the image, in [0, " + std::string(size_name) + " = " +
                        std::to_string(extent) + ")";
+              },
+              [size](const CameraConfig& c) -> MaybeBounds {
+                return Bounds{0.0, below(static_cast<double>(size(c)))};
+              }};
+}
+/// An image side, px: [1, hi]; as a bound also beyond the principal point `pp` (whose rule
+/// reports it outside the image). The detector's decimation needs more: cameras_param().
+template <class PrincipalPoint>
+auto image_side(int hi, PrincipalPoint pp) {
+  const std::string text = "[1, " + std::to_string(hi) + "], at least " +
+                           std::to_string(kMinDecimatedImagePx) + " px after detector.decimate";
+  return Rule{text,
+              [hi](const CameraConfig&, int v) -> Why {
+                if (v >= 1 && v <= hi) return std::nullopt;
+                return "must be in [1, " + std::to_string(hi) + "] px";
+              },
+              [hi, pp](const CameraConfig& c) -> MaybeBounds {
+                return Bounds{std::max(1.0, std::floor(pp(c)) + 1.0), static_cast<double>(hi)};
+              }};
+}
+/// limits.max_accel_mps2: [lo, hi]; as a bound also at least limits.stop_decel_mps2 (whose
+/// rule reports it above).
+auto max_accel(double lo, double hi) {
+  const std::string text = interval('[', lo, hi, ']');
+  return Rule{text,
+              [lo, hi, text](const Config&, double v) -> Why {
+                if (v >= lo && v <= hi) return std::nullopt;
+                return "must be in " + text;
+              },
+              [lo, hi](const Config& c) -> MaybeBounds {
+                return Bounds{std::max(lo, c.limits.stop_decel_mps2), hi};
+              }};
+}
+/// limits.stop_decel_mps2: [lo, limits.max_accel_mps2] (the command limiter brakes no harder
+/// than it may accelerate).
+auto stop_decel(double lo) {
+  return Rule{std::string(1, '[') + num_text(lo) + ", limits.max_accel_mps2]",
+              [lo](const Config& c, double v) -> Why {
+                if (v < lo) return "must be >= " + num_text(lo);
+                if (v > c.limits.max_accel_mps2) {
+                  return "must be <= limits.max_accel_mps2 = " + num_text(c.limits.max_accel_mps2);
+                }
+                return std::nullopt;
+              },
+              [lo](const Config& c) -> MaybeBounds {
+                return Bounds{lo, c.limits.max_accel_mps2};
               }};
 }
 
@@ -411,15 +549,52 @@ auto leg_ids(Other other, const char* other_key) {
               }};
 }
 
-auto release_below_limit() {
-  return Rule{"[0, safety.handle_force_limit_n)", [](const Config& c, double v) -> Why {
-                if (v < 0) return "must be >= 0";
+/// safety.handle_force_release_n: [lo, safety.handle_force_limit_n) (the supervisor needs a
+/// release > 0 and not above the limit).
+auto release_below_limit(double lo) {
+  return Rule{std::string(1, '[') + num_text(lo) + ", safety.handle_force_limit_n)",
+              [lo](const Config& c, double v) -> Why {
+                if (v < lo) return "must be >= " + num_text(lo) + " N";
                 if (v >= c.safety.handle_force_limit_n) {
                   return "must be below safety.handle_force_limit_n = " +
                          num_text(c.safety.handle_force_limit_n) + " N";
                 }
                 return std::nullopt;
+              },
+              [lo](const Config& c) -> MaybeBounds {
+                return Bounds{lo, below(c.safety.handle_force_limit_n)};
               }};
+}
+/// safety.handle_force_limit_n: [lo, hi]; as a bound also above the release threshold (whose
+/// rule reports it not below).
+auto force_limit(double lo, double hi) {
+  const std::string text = interval('[', lo, hi, ']');
+  return Rule{text,
+              [lo, hi, text](const Config&, double v) -> Why {
+                if (v >= lo && v <= hi) return std::nullopt;
+                return "must be in " + text + " N";
+              },
+              [lo, hi](const Config& c) -> MaybeBounds {
+                return Bounds{std::max(lo, above(c.safety.handle_force_release_n)), hi};
+              }};
+}
+
+/// The standard termios rates of the serial port (backends/serial/src/serial_port.cpp;
+/// serial_test checks the two lists agree).
+constexpr std::array<int, 16> kSerialBauds{9600,    19200,   38400,   57600,  115200,  230400,
+                                           460800,  500000,  576000,  921600, 1000000, 1152000,
+                                           1500000, 2000000, 3000000, 4000000};
+auto serial_baud() {
+  std::string allowed;
+  for (int b : kSerialBauds) allowed += (allowed.empty() ? "" : ", ") + std::to_string(b);
+  return Rule{"one of: " + allowed,
+              [allowed](const auto&, int v) -> Why {
+                for (int b : kSerialBauds) {
+                  if (v == b) return std::nullopt;
+                }
+                return "is not a standard serial rate (allowed: " + allowed + ")";
+              },
+              fixed_bounds(kSerialBauds.front(), kSerialBauds.back())};
 }
 
 /// One parameter of a table: key path (dotted, relative to Owner), and how to read, write,
@@ -435,6 +610,11 @@ struct Param {
   std::function<void(YAML::Emitter&, const Owner&)> emit;
   std::function<std::string(const Owner&)> text;
   std::function<void(const Owner&, const std::string& path)> check;
+  // Numeric keys (numbers and lists of numbers) only: the range the rule allows given the
+  // other keys, and a setter of the value (of every element of a list).
+  std::function<MaybeBounds(const Owner&)> bounds;
+  std::function<void(Owner&, double)> set_number;
+  bool integer = false;
 };
 
 template <class Owner>
@@ -442,8 +622,8 @@ using Table = std::vector<Param<Owner>>;
 
 /// A parameter of a field type with a Codec. `get` is a generic accessor
 /// `[](auto& o) -> auto& { return o.member; }`, used on both const and mutable owners.
-template <class Owner, class Get, class F>
-Param<Owner> make_param(std::string key, Get get, Rule<F> rule, std::string description) {
+template <class Owner, class Get, class F, class B>
+Param<Owner> make_param(std::string key, Get get, Rule<F, B> rule, std::string description) {
   using T = std::remove_cvref_t<decltype(get(std::declval<Owner&>()))>;
   Param<Owner> p;
   p.key = std::move(key);
@@ -465,6 +645,17 @@ Param<Owner> make_param(std::string key, Get get, Rule<F> rule, std::string desc
     if (!Codec<T>::finite(v)) fail(path + " = " + Codec<T>::text(v) + " must be finite");
     if (Why why = fails(o, v)) fail(path + " = " + Codec<T>::text(v) + " " + *why);
   };
+  if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>) {
+    p.set_number = [get](Owner& o, double v) { get(o) = static_cast<T>(v); };
+    p.integer = std::is_same_v<T, int>;
+  } else if constexpr (std::is_same_v<T, RangeConfig>) {
+    p.set_number = [get](Owner& o, double v) { get(o) = {v, v}; };
+  } else if constexpr (std::is_same_v<T, Vec3> || std::is_same_v<T, std::array<double, 5>>) {
+    p.set_number = [get](Owner& o, double v) {
+      for (double& x : get(o)) x = v;
+    };
+  }
+  if (p.set_number) p.bounds = [bounds = rule.bounds](const Owner& o) { return bounds(o); };
   return p;
 }
 
@@ -517,7 +708,10 @@ void load_map(const Table<Owner>& table, const YAML::Node& node, Owner& out,
   }
   std::set<std::string> in_this_map;
   for (const auto& kv : node) {
-    if (!kv.first.IsScalar()) fail("a key under '" + here + "' is not a plain name");
+    if (!kv.first.IsScalar()) {
+      fail((here.empty() ? std::string("a key of the top level") : "a key under '" + here + "'") +
+           " is not a plain name");
+    }
     const std::string name = kv.first.Scalar();
     const std::string rel = section.empty() ? name : section + "." + name;
     if (!in_this_map.insert(name).second) fail("duplicate key '" + prefix + rel + "'");
@@ -590,18 +784,20 @@ const Table<CameraConfig>& camera_table() {
   using Owner = CameraConfig;
   static const Table<CameraConfig> table{
       CF_PARAM(name, non_empty(), "unique name of the camera, used in logs"),
-      CF_PARAM(width, positive(), "image width, px"),
-      CF_PARAM(height, positive(), "image height, px"),
-      CF_PARAM(fx, positive(), "focal length along x, px"),
-      CF_PARAM(fy, positive(), "focal length along y, px"),
+      CF_PARAM(width, image_side(8192, [](const CameraConfig& c) { return c.cx; }),
+               "image width, px"),
+      CF_PARAM(height, image_side(8192, [](const CameraConfig& c) { return c.cy; }),
+               "image height, px"),
+      CF_PARAM(fx, in_range(1, 100000), "focal length along x, px"),
+      CF_PARAM(fy, in_range(1, 100000), "focal length along y, px"),
       CF_PARAM(cx, inside_image([](const CameraConfig& c) { return c.width; }, "width"),
                "principal point x, px"),
       CF_PARAM(cy, inside_image([](const CameraConfig& c) { return c.height; }, "height"),
                "principal point y, px"),
-      CF_PARAM(distortion, any_value(), "OpenCV distortion coefficients"),
-      CF_KEY("X_body_cam.xyz_m", xyz_m, any_value(),
+      CF_PARAM(distortion, each_in(-100, 100), "OpenCV distortion coefficients"),
+      CF_KEY("X_body_cam.xyz_m", xyz_m, each_in(-2, 2),
              "position of the optical centre in the body frame, m"),
-      CF_KEY("X_body_cam.rpy_deg", rpy_deg, any_value(),
+      CF_KEY("X_body_cam.rpy_deg", rpy_deg, each_in(-360, 360),
              "orientation [roll, pitch, yaw] of the camera frame (OpenCV: x right, y down, z "
              "forward) in the body frame, R = Rz(yaw) Ry(pitch) Rx(roll), deg"),
   };
@@ -619,21 +815,24 @@ void add_pid_params(Table<Owner>& table, const std::string& key, GetAxis axis,
     };
   };
   const std::string gain = out_unit + " per " + err_unit;
-  table.push_back(make_param<Owner>(key + ".kp", field(&PidAxisConfig::kp), non_negative(),
+  table.push_back(make_param<Owner>(key + ".kp", field(&PidAxisConfig::kp), in_range(0, 100),
                                     "proportional gain, " + gain));
-  table.push_back(make_param<Owner>(key + ".ki", field(&PidAxisConfig::ki), non_negative(),
+  table.push_back(make_param<Owner>(key + ".ki", field(&PidAxisConfig::ki), in_range(0, 100),
                                     "integral gain, " + gain + " s"));
-  table.push_back(make_param<Owner>(key + ".kd", field(&PidAxisConfig::kd), non_negative(),
+  table.push_back(make_param<Owner>(key + ".kd", field(&PidAxisConfig::kd), in_range(0, 10),
                                     "derivative gain, " + out_unit + " per " + err_unit + "/s"));
   table.push_back(make_param<Owner>(key + ".d_cutoff_hz", field(&PidAxisConfig::d_cutoff_hz),
-                                    below_nyquist(),
+                                    below_nyquist(0.1),
                                     "cutoff of the first-order filter on the derivative, Hz"));
   table.push_back(make_param<Owner>(key + ".i_limit", field(&PidAxisConfig::i_limit),
-                                    non_negative(),
+                                    in_range(0, 10),
                                     "cap on |integral contribution| (anti-windup), " + out_unit));
   table.push_back(make_param<Owner>(key + ".out_limit", field(&PidAxisConfig::out_limit),
-                                    positive(), "cap on |output|, " + out_unit));
+                                    in_range(0.01, 10), "cap on |output|, " + out_unit));
 }
+
+/// At most this many cameras (a scenario's camera_fail event names one of them by index).
+constexpr std::size_t kMaxCameras = 16;
 
 /// The list of cameras: a list of maps, each loaded with camera_table(); every camera in a
 /// file must give every camera key.
@@ -641,7 +840,7 @@ Param<Config> cameras_param() {
   Param<Config> p;
   p.key = "cameras";
   p.type = "list of cameras";
-  p.range = "at least one, names unique";
+  p.range = "1 to " + std::to_string(kMaxCameras) + ", names unique";
   p.description = "the cameras, each with the keys cameras[].* below";
   p.block = true;
   p.load = [](Config& cfg, const YAML::Node& n, const std::string& path) {
@@ -683,9 +882,29 @@ Param<Config> cameras_param() {
   };
   p.check = [](const Config& cfg, const std::string& path) {
     if (cfg.cameras.empty()) fail(path + " is empty: at least one camera is needed");
+    if (cfg.cameras.size() > kMaxCameras) {
+      fail(path + " has " + std::to_string(cfg.cameras.size()) + " cameras; allowed: 1 to " +
+           std::to_string(kMaxCameras));
+    }
     for (std::size_t i = 0; i < cfg.cameras.size(); ++i) {
       const std::string prefix = path + "[" + std::to_string(i) + "].";
       check_all(camera_table(), cfg.cameras[i], prefix);
+      // The detector's decimated image must stay large enough (detector.decimate's own range
+      // is checked by its row).
+      const double decimate = cfg.detector.decimate;
+      if (decimate >= 1.0 && decimate <= 8.0) {
+        for (const auto& [key, px] :
+             {std::pair<const char*, int>{"width", cfg.cameras[i].width},
+              std::pair<const char*, int>{"height", cfg.cameras[i].height}}) {
+          if (decimated_px(px, decimate) < kMinDecimatedImagePx) {
+            fail(prefix + key + " = " + std::to_string(px) +
+                 " is too small for detector.decimate = " + num_text(decimate) + " (" +
+                 std::to_string(decimated_px(px, decimate)) + " px after decimation, at least " +
+                 std::to_string(kMinDecimatedImagePx) +
+                 "); allowed: >= " + std::to_string(min_image_px(decimate)) + " px");
+          }
+        }
+      }
       for (std::size_t j = 0; j < i; ++j) {
         if (cfg.cameras[j].name == cfg.cameras[i].name) {
           fail(prefix + "name = '" + cfg.cameras[i].name + "' is already the name of " + path +
@@ -703,7 +922,7 @@ Table<Config> make_root_table() {
       CF_PARAM(method, any_value(),
                "the whole pipeline's method: paper (as published) or improved (the "
                "project's); the finer `auto` switches follow it"),
-      CF_PARAM(rate_hz, positive(), "control and camera rate (paper: 120), Hz"),
+      CF_PARAM(rate_hz, loop_rate(10, 1000), "control and camera rate (paper: 120), Hz"),
       CF_PARAM(align_ticks_to_frames, any_value(),
                "shift the loop's tick phase (by 0.3 periods, at most once a second) while a "
                "free-running camera's frames arrive on the tick, none on one tick and two on "
@@ -713,7 +932,7 @@ Table<Config> make_root_table() {
                "of the detection region"),
       cameras_param(),
       CF_PARAM(tags.family, tag_family(), "AprilTag family"),
-      CF_PARAM(tags.size_m, positive(),
+      CF_PARAM(tags.size_m, in_range(0.005, 1),
                "edge of the tag's black square (the AprilTag library's tagsize), m"),
       CF_PARAM(tags.left_ids,
                leg_ids(
@@ -723,35 +942,36 @@ Table<Config> make_root_table() {
                leg_ids(
                    [](const Config& c) -> auto& { return c.tags.left_ids; }, "tags.left_ids"),
                "ids of t2, t3 on the right calf (eqs. 3-4)"),
-      CF_PARAM(detector.decimate, at_least(1.0),
+      CF_PARAM(detector.decimate, in_range(1, 8),
                "apriltag quad_decimate: quads are found in an image decimated by this factor"),
-      CF_PARAM(detector.blur_sigma, any_value(),
-               "apriltag quad_sigma: Gaussian blur of the segmentation image (negative "
-               "sharpens), px"),
+      CF_PARAM(detector.blur_sigma, in_range(0, 10),
+               "apriltag quad_sigma: Gaussian blur of the segmentation image (the wrapper "
+               "refuses the library's negative sharpening), px"),
       CF_PARAM(detector.threads, in_range(1, 64), "apriltag nthreads"),
       CF_PARAM(detector.refine_edges, any_value(),
                "apriltag refine_edges: snap the quad edges to strong gradients"),
-      CF_PARAM(detector.sharpening, non_negative(), "apriltag decode_sharpening"),
-      CF_PARAM(detector.max_hamming, in_range(0, 3),
+      CF_PARAM(detector.sharpening, in_range(0, 10), "apriltag decode_sharpening"),
+      CF_PARAM(detector.max_hamming, in_range(0, 2),
                "detections with more corrected bits are dropped, bits"),
-      CF_PARAM(detector.min_decision_margin, non_negative(),
+      CF_PARAM(detector.min_decision_margin, in_range(0, 255),
                "detections with a lower decision margin are dropped"),
-      CF_PARAM(attachment.l_t_m, positive(), "eqs. 3-4 l_t: attachment size, m"),
-      CF_PARAM(attachment.d_t_m, positive(), "eqs. 3-4 d_t: attachment size, m"),
-      CF_PARAM(person.calf_radius_m, positive(), "eqs. 3-4 l_l: calf radius at tag height, m"),
-      CF_PARAM(person.ankle_below_tag_m, positive(),
+      CF_PARAM(attachment.l_t_m, in_range(0.001, 0.2), "eqs. 3-4 l_t: attachment size, m"),
+      CF_PARAM(attachment.d_t_m, in_range(0.001, 0.2), "eqs. 3-4 d_t: attachment size, m"),
+      CF_PARAM(person.calf_radius_m, in_range(0.01, 0.2),
+               "eqs. 3-4 l_l: calf radius at tag height, m"),
+      CF_PARAM(person.ankle_below_tag_m, in_range(0.01, 1),
                "fusion.track_ankles: distance along the calf axis from the tag attachment down "
                "to the ankle joint (tag height minus ankle height), m"),
-      CF_PARAM(detection_region.x_m, min_not_above_max(),
+      CF_PARAM(detection_region.x_m, ordered_within(-5, 5),
                "eq. 2 region R1 along body x: tags outside are dropped, m"),
-      CF_PARAM(detection_region.y_m, min_not_above_max(),
+      CF_PARAM(detection_region.y_m, ordered_within(-5, 5),
                "R1 along body y, for side right (mirrored for side left), m"),
-      CF_PARAM(detection_region.z_m, min_not_above_max(), "R1 along body z, m"),
-      CF_PARAM(fusion.delta1_ms, positive(),
+      CF_PARAM(detection_region.z_m, ordered_within(-5, 5), "R1 along body z, m"),
+      CF_PARAM(fusion.delta1_ms, in_range(1, 10000),
                "eq. 10 delta1: a leg unseen this long means the user has stopped, ms"),
-      CF_PARAM(fusion.delta2_ms, positive(),
+      CF_PARAM(fusion.delta2_ms, in_range(1, 10000),
                "eq. 10 delta2: the last two detections this close allow extrapolation, ms"),
-      CF_PARAM(fusion.standing_width_m, positive(),
+      CF_PARAM(fusion.standing_width_m, from_below(0, 1),
                "eq. 10 d: lateral distance of the legs of a standing user, m"),
       CF_PARAM(fusion.joint_solve, any_value(),
                "one pose solve per leg over all corners of all cameras (auto: improved)"),
@@ -779,58 +999,60 @@ Table<Config> make_root_table() {
       CF_PARAM(fusion.single_leg, any_value(),
                "bench Test 2 only: P_hc is the left leg's state (a single tag on a fixture) "
                "instead of the midpoint of the legs (eq. 11)"),
-      CF_PARAM(fusion.tracker.accel_noise_mps2, positive(),
+      CF_PARAM(fusion.tracker.accel_noise_mps2, in_range(0.001, 100),
                "tracker: white-acceleration process noise, m/s^2"),
-      CF_PARAM(fusion.tracker.meas_noise_m, positive(),
+      CF_PARAM(fusion.tracker.meas_noise_m, in_range(0.0001, 10),
                "tracker: per-axis noise of one P_hc fix about the body's path, m"),
-      CF_PARAM(fusion.tracker.gate_m, positive(),
+      CF_PARAM(fusion.tracker.gate_m, in_range(0.01, 10),
                "tracker: fixes further than this from the prediction are rejected, m"),
-      CF_PARAM(fusion.tracker.reinit_after_gated, at_least(1),
+      CF_PARAM(fusion.tracker.reinit_after_gated, in_range(1, 10000),
                "tracker: this many rejected fixes in a row restart the track"),
-      CF_PARAM(fusion.tracker.heading_min_speed_mps, non_negative(),
+      CF_PARAM(fusion.tracker.heading_min_speed_mps, in_range(0, 5),
                "tracker: below this speed the heading is the low-passed calf yaw, m/s"),
-      CF_PARAM(fusion.tracker.heading_full_speed_mps, positive(),
+      CF_PARAM(fusion.tracker.heading_full_speed_mps, in_range(0.01, 5),
                "tracker: from this speed on the heading is the walking direction, m/s"),
-      CF_PARAM(fusion.tracker.stand_window_s, positive(),
+      CF_PARAM(fusion.tracker.stand_window_s, in_range(0.01, 10),
                "tracker: the person stands when every fix of this window is near the newest, s"),
-      CF_PARAM(fusion.tracker.stand_distance_m, positive(), "tracker: ... within this distance, m"),
-      CF_PARAM(fusion.tracker.stand_tau_s, positive(),
+      CF_PARAM(fusion.tracker.stand_distance_m, in_range(0.001, 1),
+               "tracker: ... within this distance, m"),
+      CF_PARAM(fusion.tracker.stand_tau_s, in_range(0.001, 10),
                "tracker: when standing, the estimate settles on the fixes with this time "
                "constant, s"),
-      CF_PARAM(fusion.tracker.maneuver_tau_s, positive(),
+      CF_PARAM(fusion.tracker.maneuver_tau_s, in_range(0.001, 10),
                "tracker: time constant of the innovations' running mean, s"),
-      CF_PARAM(fusion.tracker.maneuver_bias_m, positive(),
+      CF_PARAM(fusion.tracker.maneuver_bias_m, in_range(0.001, 1),
                "tracker: a running mean beyond this is a manoeuvre (start, stop), m"),
-      CF_PARAM(fusion.tracker.maneuver_gain, at_least(1.0),
+      CF_PARAM(fusion.tracker.maneuver_gain, in_range(1, 1000),
                "tracker: process noise factor during a manoeuvre"),
-      CF_PARAM(fusion.tracker.yaw_tau_s, positive(),
+      CF_PARAM(fusion.tracker.yaw_tau_s, in_range(0.001, 10),
                "tracker: time constant of the calf-yaw low-pass, s"),
       CF_PARAM(fusion.max_leg_tilt_deg, above_up_to(0, 90),
                "reject_flip: a pose solution that tilts the calf more than this from upright "
                "is the wrong one, deg"),
-      CF_PARAM(fusion.kf.accel_noise_mps2, positive(),
+      CF_PARAM(fusion.kf.accel_noise_mps2, in_range(0.001, 1000),
                "white-acceleration process noise of x and y, m/s^2"),
-      CF_PARAM(fusion.kf.yaw_accel_noise_radps2, positive(),
+      CF_PARAM(fusion.kf.yaw_accel_noise_radps2, in_range(0.001, 10000),
                "white-acceleration process noise of theta, rad/s^2"),
-      CF_PARAM(fusion.kf.meas_noise_m, positive(), "per-axis position noise of one leg fix, m"),
-      CF_PARAM(fusion.kf.meas_noise_deg, positive(), "heading noise of one leg fix, deg"),
-      CF_PARAM(fusion.kf.gate_chi2, positive(),
+      CF_PARAM(fusion.kf.meas_noise_m, in_range(0.00001, 1),
+               "per-axis position noise of one leg fix, m"),
+      CF_PARAM(fusion.kf.meas_noise_deg, in_range(0.01, 90), "heading noise of one leg fix, deg"),
+      CF_PARAM(fusion.kf.gate_chi2, in_range(0.1, 1000),
                "chi-square innovation gate (3 dof; 16.27 is p = 0.001)"),
-      CF_PARAM(fusion.kf.max_predict_s, positive(),
+      CF_PARAM(fusion.kf.max_predict_s, in_range(0.001, 10),
                "beyond this without a fix a leg is held, not extrapolated, s"),
-      CF_PARAM(fusion.kf.coast_tau_s, non_negative(),
+      CF_PARAM(fusion.kf.coast_tau_s, in_range(0, 10),
                "without fixes the predicted velocity decays with this time constant (0: "
                "constant velocity); in the odom frame an unseen swinging foot is about to land "
                "and a planted one stays put, s"),
-      CF_PARAM(fusion.kf.reinit_after_gated, at_least(1),
+      CF_PARAM(fusion.kf.reinit_after_gated, in_range(1, 10000),
                "this many gated (rejected) fixes in a row restart the leg's track"),
       CF_PARAM(filter.order, in_range(1, 8), "order of the Butterworth low-pass on P_hc"),
-      CF_PARAM(filter.cutoff_hz, below_nyquist(),
+      CF_PARAM(filter.cutoff_hz, below_nyquist(0.1),
                "cutoff of the Butterworth low-pass on P_hc (the paper's 100 Hz at 120 Hz is "
                "above Nyquist), Hz"),
-      CF_PARAM(control.target.x_m, any_value(),
+      CF_PARAM(control.target.x_m, in_range(-2, 2),
                "following rule: the person's x in the body frame, m"),
-      CF_PARAM(control.target.y_m, any_value(),
+      CF_PARAM(control.target.y_m, in_range(-2, 2),
                "following rule: the person's y, for side right (mirrored for left), m"),
       CF_PARAM(control.target.theta_deg, in_range(-180, 180),
                "following rule: the person's heading, for side right (mirrored for left), deg"),
@@ -848,33 +1070,62 @@ Table<Config> make_root_table() {
                "predict the person to when the command takes effect (auto: improved)"),
       CF_PARAM(control.turn_coupling, any_value(),
                "account for the shift that turning puts on the person (auto: improved)"),
-      CF_PARAM(control.latency_s, non_negative(),
+      CF_PARAM(control.latency_s, in_range(0, 1),
                "latency compensation: command to wheel response, s"),
-      CF_PARAM(limits.max_speed_mps, positive(), "cap on |(vx, vy)|, m/s"),
-      CF_PARAM(limits.max_wz_radps, positive(), "cap on |wz|, rad/s"),
-      CF_PARAM(limits.max_accel_mps2, positive(), "cap on the linear acceleration, m/s^2"),
-      CF_PARAM(limits.max_alpha_radps2, positive(), "cap on the angular acceleration, rad/s^2"),
-      CF_PARAM(limits.max_jerk_mps3, positive(), "cap on the linear jerk, m/s^3"),
-      CF_PARAM(limits.max_angular_jerk_radps3, positive(), "cap on the angular jerk, rad/s^3"),
-      CF_PARAM(limits.stop_decel_mps2, positive(),
+      CF_PARAM(limits.max_speed_mps, in_range(0.01, 5), "cap on |(vx, vy)|, m/s"),
+      CF_PARAM(limits.max_wz_radps, in_range(0.01, 20), "cap on |wz|, rad/s"),
+      CF_PARAM(limits.max_accel_mps2, max_accel(0.01, 20), "cap on the linear acceleration, m/s^2"),
+      CF_PARAM(limits.max_alpha_radps2, in_range(0.01, 100),
+               "cap on the angular acceleration, rad/s^2"),
+      CF_PARAM(limits.max_jerk_mps3, in_range(0.1, 1000), "cap on the linear jerk, m/s^3"),
+      CF_PARAM(limits.max_angular_jerk_radps3, in_range(0.1, 10000),
+               "cap on the angular jerk, rad/s^3"),
+      CF_PARAM(limits.stop_decel_mps2, stop_decel(0.01),
                "deceleration of the controlled stop (person lost or stopped), m/s^2"),
-      CF_PARAM(base.wheel_radius_m, positive(), "eq. 12 r: Mecanum wheel radius, m"),
-      CF_PARAM(base.a_plus_b_m, positive(), "eq. 12 a + b: half wheelbase plus half track, m"),
-      CF_PARAM(base.max_wheel_radps, positive(), "cap on each wheel's speed, rad/s"),
-      CF_PARAM(base.command_timeout_ms, in_range(1, 65535),
+      CF_PARAM(base.wheel_radius_m, in_range(0.01, 1), "eq. 12 r: Mecanum wheel radius, m"),
+      CF_PARAM(base.a_plus_b_m, in_range(0.05, 5),
+               "eq. 12 a + b: half wheelbase plus half track, m"),
+      CF_PARAM(base.max_wheel_radps, in_range(0.1, 1000), "cap on each wheel's speed, rad/s"),
+      // 500: the firmware's cap, firmware::kMaxCommandTimeoutMs (config_test checks they agree).
+      CF_PARAM(base.command_timeout_ms, in_range(1, 500),
                "WHEEL_CMD timeout_ms: the MCU stops the wheels after this silence, ms"),
       CF_PARAM(base.serial.port, non_empty(), "serial device of the microcontroller link"),
-      CF_PARAM(base.serial.baud, positive(), "serial baud rate, bit/s"),
-      CF_PARAM(safety.lost_timeout_s, positive(), "no leg detected this long: controlled stop, s"),
-      CF_PARAM(safety.reacquire_s, non_negative(),
+      CF_PARAM(base.serial.baud, serial_baud(), "serial baud rate, bit/s"),
+      CF_PARAM(safety.lost_timeout_s, in_range(0.01, 60),
+               "no leg detected this long: controlled stop, s"),
+      CF_PARAM(safety.reacquire_s, in_range(0.001, 60),
                "both legs seen this long before following again, s"),
-      CF_PARAM(safety.reacquire_max_gap_s, non_negative(),
+      CF_PARAM(safety.reacquire_max_gap_s, in_range(0.001, 10),
                "longest detection gap that does not break the reacquire run, s"),
-      CF_PARAM(safety.handle_force_limit_n, positive(),
+      CF_PARAM(safety.handle_force_limit_n, force_limit(1, 2000),
                "handle load (magnitude of the 3-axis force) that brakes and holds the robot, N"),
-      CF_PARAM(safety.handle_force_release_n, release_below_limit(),
+      CF_PARAM(safety.handle_force_release_n, release_below_limit(1),
                "the handle load must fall below this to release the hold, N"),
-      CF_PARAM(safety.link_timeout_s, positive(), "STATUS silence that counts as a lost link, s"),
+      CF_PARAM(safety.link_timeout_s, in_range(0.001, 10),
+               "STATUS silence that counts as a lost link, s"),
+      CF_PARAM(safety.link_giveup_s, above_up_to(0, 60),
+               "a lost link not back this long (the serial base reconnects meanwhile) ends the "
+               "run, exit 1, s"),
+      CF_PARAM(safety.resume_window_s, in_range(0, 60),
+               "after following resumes from a stop, the catch-up cap holds at least this long, "
+               "then until caught up, s"),
+      CF_PARAM(safety.catchup_margin_mps, above_up_to(0, 5),
+               "the catch-up cap: the person's estimated speed plus this, m/s"),
+      CF_PARAM(health.frame_timeout_s, above_up_to(0, 60),
+               "a camera that delivers no frame this long raises a health event, s"),
+      CF_PARAM(health.no_tags_timeout_s, above_up_to(0, 600),
+               "a camera that yields no tag this long while a leg is in its view raises a "
+               "health event, s"),
+      CF_PARAM(health.leg_recent_s, above_up_to(0, 10),
+               "a leg counts as in a camera's view only while some camera detected it this "
+               "recently, s"),
+      CF_PARAM(health.max_range_m, above_up_to(0, 20),
+               "a leg farther than this from a camera is not in its view, m"),
+      CF_PARAM(health.max_view_angle_deg, above_up_to(0, 90),
+               "a leg is in a camera's view only when one of its tags faces the camera within "
+               "this angle, deg"),
+      CF_PARAM(health.view_margin_px, in_range(0, 200),
+               "a leg projected closer than this to the image border is not in its view, px"),
   };
   t.insert(t.end(), rest.begin(), rest.end());
   return t;
@@ -904,6 +1155,7 @@ const std::map<std::string, std::string>& root_notes() {
       {"base", "the Mecanum base (eq. 12)"},
       {"base.serial", "the link to the microcontroller (protocol.md)"},
       {"safety", "the safety supervisor"},
+      {"health", "camera health events (kept apart from the safety events)"},
   };
   return notes;
 }
@@ -921,13 +1173,14 @@ Config config_from_node(const YAML::Node& root) {
 }
 
 /// The one YAML document of a file (none: a null node, the defaults).
-YAML::Node load_one_document(const std::string& text) {
-  const std::vector<YAML::Node> docs = YAML::LoadAll(text);
-  if (docs.size() > 1) {
-    fail("the file holds " + std::to_string(docs.size()) +
-         " YAML documents (separated by ---); a configuration is one");
+YAML::Node load_one_document(const std::string& text, const std::string& source) {
+  try {
+    return load_single_yaml_document(text, source);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    fail(e.what());
   }
-  return docs.empty() ? YAML::Node() : docs.front();
 }
 
 std::string parse_error(const YAML::ParserException& e) {
@@ -935,15 +1188,45 @@ std::string parse_error(const YAML::ParserException& e) {
          std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg;
 }
 
+// Where each document of a YAML stream starts; ignores the rest of the events.
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+  std::vector<YAML::Mark> starts;
+};
+
+// The number of documents in `text`. Not YAML::LoadAll: yaml-cpp 0.7 loops for ever there,
+// allocating, on a document that starts with a stray `,` (jbeder/yaml-cpp#1040; found by
+// fuzz/config_fuzzer.cpp). A document that starts where the previous one did has consumed
+// nothing: that is the bug, and the text is not valid YAML there.
+std::size_t count_yaml_documents(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStarts docs;
+  while (parser.HandleNextDocument(docs)) {
+    const std::size_t n = docs.starts.size();
+    if (n >= 2 && docs.starts[n - 1].pos == docs.starts[n - 2].pos) {
+      throw YAML::ParserException(docs.starts[n - 1], "unexpected token (nothing parsed)");
+    }
+  }
+  return docs.starts.size();
+}
+
 }  // namespace
 
 Config config_from_yaml_string(const std::string& yaml) {
-  YAML::Node root;
-  try {
-    root = load_one_document(yaml);
-  } catch (const YAML::ParserException& e) {
-    fail(parse_error(e));
-  }
+  const YAML::Node root = load_one_document(yaml, "");
   try {
     return config_from_node(root);
   } catch (const YAML::Exception& e) {
@@ -951,23 +1234,92 @@ Config config_from_yaml_string(const std::string& yaml) {
   }
 }
 
-Config load_config(const std::string& path) {
+std::string read_input_file(const std::string& path) {
+  namespace fs = std::filesystem;
+  const std::string name = "cannot read '" + path + "': ";
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) fail("cannot read '" + path + "': no such file");
-  if (std::filesystem::is_directory(path, ec)) {
-    fail("cannot read '" + path + "': it is a directory");
+  const fs::file_status st = fs::status(path, ec);
+  if (st.type() == fs::file_type::not_found) throw std::runtime_error(name + "no such file");
+  if (ec) throw std::runtime_error(name + ec.message());
+  if (st.type() == fs::file_type::directory) throw std::runtime_error(name + "it is a directory");
+  if (st.type() != fs::file_type::regular) {
+    // Opening a FIFO blocks until a writer comes; a device may never end.
+    const char* kind = st.type() == fs::file_type::fifo        ? "a FIFO"
+                       : st.type() == fs::file_type::character ? "a character device"
+                       : st.type() == fs::file_type::block     ? "a block device"
+                       : st.type() == fs::file_type::socket    ? "a socket"
+                                                               : "not a regular file";
+    throw std::runtime_error(name + "not a regular file (" + kind + ")");
   }
-  std::ifstream in(path);
-  if (!in) fail("cannot read '" + path + "': " + std::strerror(errno));
-  std::stringstream text;
-  text << in.rdbuf();
-  if (in.bad()) fail("cannot read '" + path + "': " + std::strerror(errno));
-  YAML::Node root;
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > kMaxInputFileBytes) {
+    throw std::runtime_error(name + std::to_string(size) + " bytes; allowed: at most " +
+                             std::to_string(kMaxInputFileBytes) + " bytes (1 MiB)");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(name + std::strerror(errno));
+  // Read at most one byte past the limit: the file may grow after the size check.
+  std::string text(static_cast<std::size_t>(kMaxInputFileBytes) + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (in.bad()) throw std::runtime_error(name + std::strerror(errno));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxInputFileBytes) {
+    throw std::runtime_error(name + "more than " + std::to_string(kMaxInputFileBytes) +
+                             " bytes; allowed: at most 1 MiB");
+  }
+  return text;
+}
+
+YAML::Node load_single_yaml_document(const std::string& text, const std::string& source) {
+  const std::string where = source.empty() ? std::string() : source + ": ";
+  std::vector<YAML::Node> docs;
   try {
-    root = load_one_document(text.str());
+    const std::size_t n_docs = count_yaml_documents(text);
+    if (n_docs > 1) {
+      throw std::runtime_error(where + "the file holds " + std::to_string(n_docs) +
+                               " YAML documents (separated by ---); allowed: one");
+    }
+    if (n_docs == 1) docs.push_back(YAML::Load(text));
   } catch (const YAML::ParserException& e) {
-    fail(path + ": " + parse_error(e));
+    throw std::runtime_error(where + parse_error(e));
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(where + "not valid YAML: " + e.what());
   }
+  if (docs.empty()) return YAML::Node();
+  // No key twice in one map, at any depth (yaml-cpp keeps both; a lookup sees the first). An
+  // explicit stack: the nesting depth is the file's.
+  std::vector<std::pair<YAML::Node, std::string>> pending{{docs.front(), ""}};
+  while (!pending.empty()) {
+    const auto [n, path] = pending.back();
+    pending.pop_back();
+    if (n.IsSequence()) {
+      for (std::size_t i = 0; i < n.size(); ++i) {
+        pending.emplace_back(n[i], path + "[" + std::to_string(i) + "]");
+      }
+    } else if (n.IsMap()) {
+      std::set<std::string> keys;
+      for (const auto& kv : n) {
+        if (!kv.first.IsScalar()) continue;
+        const std::string key = (path.empty() ? "" : path + ".") + kv.first.Scalar();
+        if (!keys.insert(kv.first.Scalar()).second) {
+          throw std::runtime_error(where + "line " + std::to_string(kv.first.Mark().line + 1) +
+                                   ": duplicate key '" + key + "' (a key appears once in a map)");
+        }
+        pending.emplace_back(kv.second, key);
+      }
+    }
+  }
+  return docs.front();
+}
+
+Config load_config(const std::string& path) {
+  std::string text;
+  try {
+    text = read_input_file(path);
+  } catch (const std::runtime_error& e) {
+    fail(e.what());
+  }
+  const YAML::Node root = load_one_document(text, path);
   try {
     return config_from_node(root);
   } catch (const YAML::Exception& e) {
@@ -1017,6 +1369,39 @@ std::vector<ConfigKeyInfo> config_keys() {
     }
   }
   return keys;
+}
+
+std::vector<NumericKeyLimits> numeric_key_limits(const Config& cfg) {
+  std::vector<NumericKeyLimits> out;
+  auto add = [&out](const std::string& key, bool integer, Bounds b, auto set) {
+    if (integer) b = {std::ceil(b.lo), std::floor(b.hi)};
+    out.push_back({key, integer, b.lo, b.hi, set});
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const auto& p : root_table()) {
+    if (p.set_number) {
+      // A numeric row without bounds reports an empty range, which numeric_key_limits'
+      // test refuses: every numeric key has a physical bound.
+      add(p.key, p.integer, p.bounds(cfg).value_or(Bounds{inf, -inf}), p.set_number);
+    }
+    if (p.key != "cameras") continue;
+    for (const auto& c : camera_table()) {
+      if (!c.set_number) continue;
+      // The range every camera allows; image sides also keep the decimated image large enough.
+      Bounds b{-inf, inf};
+      for (const auto& cam : cfg.cameras) {
+        const Bounds one = c.bounds(cam).value_or(Bounds{inf, -inf});
+        b = {std::max(b.lo, one.lo), std::min(b.hi, one.hi)};
+      }
+      if (c.key == "width" || c.key == "height") {
+        b.lo = std::max(b.lo, static_cast<double>(min_image_px(cfg.detector.decimate)));
+      }
+      add("cameras[]." + c.key, c.integer, b, [set = c.set_number](Config& config, double v) {
+        for (auto& cam : config.cameras) set(cam, v);
+      });
+    }
+  }
+  return out;
 }
 
 std::string describe_config_keys() {

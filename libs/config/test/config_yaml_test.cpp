@@ -5,12 +5,19 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
+
+#include "canefollow/firmware/config.hpp"
 
 namespace canefollow {
 namespace {
@@ -145,6 +152,13 @@ void expect_same(const Config& a, const Config& b) {
   SAME(safety.handle_force_limit_n);
   SAME(safety.handle_force_release_n);
   SAME(safety.link_timeout_s);
+  SAME(safety.link_giveup_s);
+  SAME(health.frame_timeout_s);
+  SAME(health.no_tags_timeout_s);
+  SAME(health.leg_recent_s);
+  SAME(health.max_range_m);
+  SAME(health.max_view_angle_deg);
+  SAME(health.view_margin_px);
 #undef SAME_PID
 #undef SAME_RANGE
 #undef SAME
@@ -235,6 +249,13 @@ Config odd_config() {
   c.safety.handle_force_limit_n = 400.0 / 3.0;
   c.safety.handle_force_release_n = 100.0 / 3.0;
   c.safety.link_timeout_s = 0.1 / 7.0;
+  c.safety.link_giveup_s = 10.0 / 3.0;
+  c.health.frame_timeout_s = 1.0 / 7.0;
+  c.health.no_tags_timeout_s = 5.0 / 3.0;
+  c.health.leg_recent_s = 0.5 / 3.0;
+  c.health.max_range_m = 4.0 / 3.0;
+  c.health.max_view_angle_deg = 200.0 / 3.0;
+  c.health.view_margin_px = 50.0 / 3.0;
   return c;
 }
 
@@ -316,7 +337,7 @@ TEST(ConfigYaml, EmitsNestedMapsWithUnitsInComments) {
   const std::string text = config_to_yaml(default_config());
   EXPECT_THAT(text, HasSubstr("\nfilter:  # the Butterworth low-pass on P_hc"));
   EXPECT_THAT(text, HasSubstr("\n  cutoff_hz: 6.0  # cutoff of the Butterworth"));
-  EXPECT_THAT(text, HasSubstr("Hz (allowed: (0, rate_hz / 2))\n"));
+  EXPECT_THAT(text, HasSubstr("Hz (allowed: [0.1, rate_hz / 2))\n"));
   EXPECT_THAT(text, HasSubstr("\n    X_body_cam:  # the mount"));
   EXPECT_THAT(text, HasSubstr("\n      rpy_deg: [-90.0, 0.0, -60.0]"));
   EXPECT_THAT(text, HasSubstr("\n  left_ids: [0, 1]"));
@@ -401,17 +422,21 @@ TEST(ConfigErrors, CutoffAtOrAboveHalfTheRate) {
 }
 
 TEST(ConfigErrors, NonPositiveSizesRatesAndRadii) {
-  EXPECT_EQ(error_of("rate_hz: 0"), "config: rate_hz = 0 must be > 0");
-  EXPECT_EQ(error_of("tags: {size_m: 0}"), "config: tags.size_m = 0 must be > 0");
+  EXPECT_EQ(error_of("rate_hz: 0"), "config: rate_hz = 0 must be in [10, 1000] Hz");
+  EXPECT_EQ(error_of("tags: {size_m: 0}"), "config: tags.size_m = 0 must be in [0.005, 1]");
   EXPECT_EQ(error_of("person: {calf_radius_m: -0.01}"),
-            "config: person.calf_radius_m = -0.01 must be > 0");
-  EXPECT_EQ(error_of("attachment: {d_t_m: 0}"), "config: attachment.d_t_m = 0 must be > 0");
-  EXPECT_EQ(error_of("base: {wheel_radius_m: 0}"), "config: base.wheel_radius_m = 0 must be > 0");
-  EXPECT_EQ(error_of(one_camera({{"fx", "-330"}})), "config: cameras[0].fx = -330 must be > 0");
-  EXPECT_EQ(error_of(one_camera({{"fy", "0"}})), "config: cameras[0].fy = 0 must be > 0");
-  EXPECT_EQ(error_of(one_camera({{"width", "0"}})), "config: cameras[0].width = 0 must be > 0");
+            "config: person.calf_radius_m = -0.01 must be in [0.01, 0.2]");
+  EXPECT_EQ(error_of("attachment: {d_t_m: 0}"),
+            "config: attachment.d_t_m = 0 must be in [0.001, 0.2]");
+  EXPECT_EQ(error_of("base: {wheel_radius_m: 0}"),
+            "config: base.wheel_radius_m = 0 must be in [0.01, 1]");
+  EXPECT_EQ(error_of(one_camera({{"fx", "-330"}})),
+            "config: cameras[0].fx = -330 must be in [1, 1e+05]");
+  EXPECT_EQ(error_of(one_camera({{"fy", "0"}})), "config: cameras[0].fy = 0 must be in [1, 1e+05]");
+  EXPECT_EQ(error_of(one_camera({{"width", "0"}})),
+            "config: cameras[0].width = 0 must be in [1, 8192] px");
   EXPECT_EQ(error_of(one_camera({{"height", "-480"}})),
-            "config: cameras[0].height = -480 must be > 0");
+            "config: cameras[0].height = -480 must be in [1, 8192] px");
 }
 
 TEST(ConfigErrors, NotANumberIsRefused) {
@@ -443,7 +468,7 @@ TEST(ConfigErrors, UnknownKeyAtAnyLevelNamesTheKnownOnes) {
             "config: unknown key 'rate' (known: method, rate_hz, align_ticks_to_frames, side, "
             "cameras, tags, detector, "
             "attachment, person, detection_region, fusion, filter, control, limits, base, "
-            "safety)");
+            "safety, health)");
   EXPECT_EQ(error_of("fusion: {kf: {gate: 3}}"),
             "config: unknown key 'fusion.kf.gate' (known: accel_noise_mps2, "
             "yaw_accel_noise_radps2, meas_noise_m, meas_noise_deg, gate_chi2, max_predict_s, "
@@ -464,8 +489,10 @@ TEST(ConfigErrors, MessageStaysOneLineWhateverTheFileHolds) {
 }
 
 TEST(ConfigErrors, DuplicateKeyIsRefused) {
-  EXPECT_EQ(error_of("rate_hz: 120\nrate_hz: 100\n"), "config: duplicate key 'rate_hz'");
-  EXPECT_EQ(error_of("filter: {order: 2, order: 3}"), "config: duplicate key 'filter.order'");
+  EXPECT_EQ(error_of("rate_hz: 120\nrate_hz: 100\n"),
+            "config: line 2: duplicate key 'rate_hz' (a key appears once in a map)");
+  EXPECT_EQ(error_of("filter: {order: 2, order: 3}"),
+            "config: line 1: duplicate key 'filter.order' (a key appears once in a map)");
 }
 
 TEST(ConfigErrors, WrongTypeNamesWhatIsExpected) {
@@ -539,18 +566,20 @@ TEST(ConfigErrors, DetectionRegionMinAboveMax) {
 
 TEST(ConfigErrors, NegativePidGains) {
   EXPECT_EQ(error_of("control: {pid_theta: {kd: -0.1}}"),
-            "config: control.pid_theta.kd = -0.1 must be >= 0");
-  EXPECT_EQ(error_of("control: {pid_x: {kp: -3}}"), "config: control.pid_x.kp = -3 must be >= 0");
+            "config: control.pid_theta.kd = -0.1 must be in [0, 10]");
+  EXPECT_EQ(error_of("control: {pid_x: {kp: -3}}"),
+            "config: control.pid_x.kp = -3 must be in [0, 100]");
   EXPECT_EQ(error_of("control: {pid_y: {ki: -0.5}}"),
-            "config: control.pid_y.ki = -0.5 must be >= 0");
+            "config: control.pid_y.ki = -0.5 must be in [0, 100]");
   EXPECT_EQ(error_of("control: {pid_y: {out_limit: 0}}"),
-            "config: control.pid_y.out_limit = 0 must be > 0");
+            "config: control.pid_y.out_limit = 0 must be in [0.01, 10]");
 }
 
 TEST(ConfigErrors, NonPositiveLimits) {
-  EXPECT_EQ(error_of("limits: {max_speed_mps: 0}"), "config: limits.max_speed_mps = 0 must be > 0");
+  EXPECT_EQ(error_of("limits: {max_speed_mps: 0}"),
+            "config: limits.max_speed_mps = 0 must be in [0.01, 5]");
   EXPECT_EQ(error_of("limits: {stop_decel_mps2: -1.5}"),
-            "config: limits.stop_decel_mps2 = -1.5 must be > 0");
+            "config: limits.stop_decel_mps2 = -1.5 must be >= 0.01");
 }
 
 TEST(ConfigErrors, SafetyReleaseAtOrAboveTheLimit) {
@@ -566,6 +595,19 @@ TEST(ConfigErrors, FilterOrderOutsideOneToEight) {
   EXPECT_EQ(error_of("filter: {order: 0}"), "config: filter.order = 0 must be in [1, 8]");
   EXPECT_EQ(error_of("filter: {order: 9}"), "config: filter.order = 9 must be in [1, 8]");
   EXPECT_EQ(error_of("filter: {order: 8}"), "no error");
+}
+
+TEST(ConfigErrors, CommandTimeoutAboveTheFirmwaresCap) {
+  // The firmware honours a WHEEL_CMD's timeout_ms up to firmware::kMaxCommandTimeoutMs only
+  // (the wire allows 65535): a longer one is refused here, not silently shortened there.
+  ASSERT_EQ(firmware::kMaxCommandTimeoutMs, 500);
+  EXPECT_EQ(error_of("base: {command_timeout_ms: 501}"),
+            "config: base.command_timeout_ms = 501 must be in [1, 500]");
+  EXPECT_EQ(error_of("base: {command_timeout_ms: 65535}"),
+            "config: base.command_timeout_ms = 65535 must be in [1, 500]");
+  EXPECT_EQ(error_of("base: {command_timeout_ms: 0}"),
+            "config: base.command_timeout_ms = 0 must be in [1, 500]");
+  EXPECT_EQ(error_of("base: {command_timeout_ms: 500}"), "no error");
 }
 
 TEST(ConfigErrors, ValidateChecksAConfigBuiltInCode) {
@@ -593,8 +635,26 @@ TEST(ConfigFile, NotYamlNamesTheLine) {
 
 TEST(ConfigFile, SeveralYamlDocumentsAreRefused) {
   EXPECT_EQ(error_of("rate_hz: 120\n---\nrate_hz: 100\n"),
-            "config: the file holds 2 YAML documents (separated by ---); a configuration is one");
+            "config: the file holds 2 YAML documents (separated by ---); allowed: one");
   EXPECT_EQ(config_from_yaml_string("---\nrate_hz: 100\n").rate_hz, 100.0);
+}
+
+// Found by fuzz/config_fuzzer.cpp: yaml-cpp 0.7's LoadAll loops for ever, allocating (about
+// 250 MB/s), on a document that starts with a stray ',' (jbeder/yaml-cpp#1040); a config file
+// `,` hung the program. It is a syntax error, at once: each text is parsed in a child process
+// that SIGALRM kills after 2 s if it hangs (the test then fails, having used ~0.5 GB at most).
+TEST(ConfigFile, StrayCommaIsASyntaxErrorNotAHang) {
+  for (const char* text : {",", ",a: 1\n", "rate_hz: 120\n---\n,\n"}) {
+    EXPECT_EXIT(
+        {
+          alarm(2);
+          const std::string message = error_of(text);
+          std::fputs(message.c_str(), stderr);
+          std::_Exit(message.find("not valid YAML") != std::string::npos ? 0 : 1);
+        },
+        ::testing::ExitedWithCode(0), "config: line [0-9]+, column [0-9]+: not valid YAML")
+        << text;
+  }
 }
 
 TEST(ConfigFile, ErrorsFromAFileAreOneLine) {
@@ -610,8 +670,8 @@ TEST(ConfigFile, ErrorsFromAFileAreOneLine) {
 TEST(ConfigKeys, DescribeListsEveryKeyOfTheFile) {
   const auto keys = config_keys();
   const std::string table = describe_config_keys();
-  EXPECT_THAT(table, HasSubstr("| `filter.cutoff_hz` | float | 6 | (0, rate_hz / 2) | "));
-  EXPECT_THAT(table, HasSubstr("| `cameras[].fx` | float | 330 | > 0 | "));
+  EXPECT_THAT(table, HasSubstr("| `filter.cutoff_hz` | float | 6 | [0.1, rate_hz / 2) | "));
+  EXPECT_THAT(table, HasSubstr("| `cameras[].fx` | float | 330 | [1, 1e+05] | "));
   EXPECT_THAT(table,
               HasSubstr("| `method` | one of: paper, improved | improved | paper, improved"));
   // Every emitted leaf key is in the reference: count the "key: value  # comment" lines of
@@ -646,6 +706,137 @@ TEST(ConfigKeys, DocsEmbedTheCurrentKeyTable) {
   ASSERT_NE(e, std::string::npos);
   EXPECT_EQ(doc.substr(b + begin.size(), e - b - begin.size()), describe_config_keys())
       << "regenerate the table with build/.../libs/config/cf_config_keys";
+}
+
+// ----------------------------------------------------------------------------------------
+// Bounds: every numeric key has a physical range (issue 13: values with no sane bound were
+// accepted, and some the constructors refuse later).
+
+// Each numeric key's bounds from numeric_key_limits() are finite, validate() accepts the key
+// at both, and refuses it just outside (by 1 for an int, by 1e-6 of the span for a float).
+TEST(ConfigBounds, EveryNumericKeyHasAFiniteRangeAcceptedAtBothEnds) {
+  const Config base = default_config();
+  const auto limits = numeric_key_limits(base);
+  ASSERT_GT(limits.size(), 90u);  // the table's 100-odd numeric keys
+  for (const auto& k : limits) {
+    SCOPED_TRACE(k.key);
+    ASSERT_TRUE(std::isfinite(k.min) && std::isfinite(k.max)) << "no physical bound";
+    ASSERT_LE(k.min, k.max);
+    for (const double v : {k.min, k.max}) {
+      Config c = base;
+      k.set(c, v);
+      EXPECT_EQ(validate_error(c), "no error") << "at " << v;
+    }
+    const double step = k.integer ? 1.0 : std::max(1e-6 * (k.max - k.min), 1e-9);
+    for (const double v : {k.min - step, k.max + step}) {
+      Config c = base;
+      k.set(c, v);
+      EXPECT_NE(validate_error(c), "no error") << "at " << v;
+    }
+  }
+}
+
+// The values of issue 13, each refused with one line naming the key, the value and the range.
+TEST(ConfigBounds, AbsurdValuesOfTheIssueAreRefused) {
+  EXPECT_EQ(error_of("limits: {max_speed_mps: 1e300}"),
+            "config: limits.max_speed_mps = 1e+300 must be in [0.01, 5]");
+  EXPECT_EQ(error_of(one_camera({{"fx", "1e-300"}})),
+            "config: cameras[0].fx = 1e-300 must be in [1, 1e+05]");
+  EXPECT_EQ(error_of("rate_hz: 1e300"), "config: rate_hz = 1e+300 must be in [10, 1000] Hz");
+  EXPECT_EQ(error_of("rate_hz: 1e6"), "config: rate_hz = 1e+06 must be in [10, 1000] Hz");
+  // The detector's own check (check_detector_config) allows [1, 8]; 300 failed at the first
+  // image frame.
+  EXPECT_EQ(error_of("detector: {decimate: 300}"),
+            "config: detector.decimate = 300 must be in [1, 8]");
+  EXPECT_EQ(error_of("detector: {blur_sigma: -0.5}"),
+            "config: detector.blur_sigma = -0.5 must be in [0, 10]");
+  EXPECT_EQ(error_of("detector: {max_hamming: 3}"),
+            "config: detector.max_hamming = 3 must be in [0, 2]");
+  EXPECT_THAT(error_of("base: {serial: {baud: 12345}}"),
+              StartsWith("config: base.serial.baud = 12345 is not a standard serial rate "
+                         "(allowed: 9600, 19200, "));
+  EXPECT_EQ(config_from_yaml_string("base: {serial: {baud: 115200}}").base.serial.baud, 115200);
+  // The command limiter refuses a stop harder than the acceleration cap.
+  EXPECT_EQ(error_of("limits: {max_accel_mps2: 1, stop_decel_mps2: 1.5}"),
+            "config: limits.stop_decel_mps2 = 1.5 must be <= limits.max_accel_mps2 = 1");
+}
+
+// The five keys the table allowed and a constructor refused (exit 1 instead of 2): the
+// safety supervisor needs reacquire_s, reacquire_max_gap_s and handle_force_release_n > 0,
+// the following controller latency_s in [0, 1], the leg fusion standing_width_m in [0, 1).
+TEST(ConfigBounds, KeysTheConstructorsRefuseAreRefusedByTheTable) {
+  EXPECT_EQ(error_of("safety: {reacquire_s: 0}"),
+            "config: safety.reacquire_s = 0 must be in [0.001, 60]");
+  EXPECT_EQ(error_of("safety: {reacquire_max_gap_s: 0}"),
+            "config: safety.reacquire_max_gap_s = 0 must be in [0.001, 10]");
+  EXPECT_EQ(error_of("safety: {handle_force_release_n: 0}"),
+            "config: safety.handle_force_release_n = 0 must be >= 1 N");
+  EXPECT_EQ(error_of("control: {latency_s: 2}"), "config: control.latency_s = 2 must be in [0, 1]");
+  EXPECT_EQ(error_of("fusion: {standing_width_m: 1}"),
+            "config: fusion.standing_width_m = 1 must be in [0, 1)");
+  EXPECT_EQ(config_from_yaml_string("fusion: {standing_width_m: 0}").fusion.standing_width_m, 0.0);
+}
+
+// An image the detector would get 2 rows high after decimation crashed libapriltag in
+// `sim --sensing image` (height: 2 was accepted). The minimum is 8 px after decimation:
+// 8 at decimate 1, 12 at 1.5 (12 / 3 * 2 = 8), 57 at 8 (1 + 56 / 8 = 8).
+TEST(ConfigBounds, CameraTooSmallForTheDecimationIsRefused) {
+  EXPECT_EQ(error_of(one_camera({{"height", "2"}, {"cy", "0.5"}})),
+            "config: cameras[0].height = 2 is too small for detector.decimate = 1.5 (0 px after "
+            "decimation, at least 8); allowed: >= 12 px");
+  EXPECT_EQ(validate_error([] {
+              Config c = default_config();
+              c.detector.decimate = 8;
+              c.cameras[1].width = 56;
+              c.cameras[1].cx = 27.5;
+              return c;
+            }()),
+            "config: cameras[1].width = 56 is too small for detector.decimate = 8 (7 px after "
+            "decimation, at least 8); allowed: >= 57 px");
+  EXPECT_EQ(min_image_px(1.0), 8);
+  EXPECT_EQ(min_image_px(1.5), 12);
+  EXPECT_EQ(min_image_px(8.0), 57);
+  EXPECT_EQ(error_of(one_camera({{"width", "100000"}})),
+            "config: cameras[0].width = 100000 must be in [1, 8192] px");
+}
+
+TEST(ConfigBounds, AtMostSixteenCameras) {
+  Config c = default_config();
+  while (c.cameras.size() < 17) {
+    c.cameras.push_back(c.cameras[0]);
+    c.cameras.back().name = "extra" + std::to_string(c.cameras.size());
+  }
+  EXPECT_EQ(validate_error(c), "config: cameras has 17 cameras; allowed: 1 to 16");
+}
+
+// `--config FIFO` blocked in open(); a FIFO is refused before it is opened.
+TEST(ConfigFile, FifoIsRefusedWithoutBlocking) {
+  const std::string path = ::testing::TempDir() + "/config_fifo.yaml";
+  std::filesystem::remove(path);
+  ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
+  EXPECT_EQ(load_error(path), "config: cannot read '" + path + "': not a regular file (a FIFO)");
+  std::filesystem::remove(path);
+}
+
+// A 50 MB YAML took 100 s and 5 GB; a file above 1 MiB is refused before it is parsed.
+TEST(ConfigFile, FileAboveOneMebibyteIsRefused) {
+  const std::string comment(static_cast<std::size_t>(kMaxInputFileBytes), '#');
+  const std::string big = write_temp("big.yaml", comment + "\nrate_hz: 100\n");
+  EXPECT_EQ(load_error(big), "config: cannot read '" + big +
+                                 "': " + std::to_string(kMaxInputFileBytes + 14) +
+                                 " bytes; allowed: at most 1048576 bytes (1 MiB)");
+  // Just below the limit: read and parsed.
+  const std::string fits =
+      write_temp("fits.yaml", std::string(static_cast<std::size_t>(kMaxInputFileBytes) - 14, '#') +
+                                  "\nrate_hz: 100\n");
+  EXPECT_EQ(load_config(fits).rate_hz, 100.0);
+}
+
+// Duplicate keys are found at any depth, also inside lists (the scenario loader uses the same
+// check), with the line of the second occurrence.
+TEST(ConfigFile, DuplicateKeyInsideAListIsRefused) {
+  EXPECT_EQ(error_of("cameras:\n  - name: a\n    name: b\n"),
+            "config: line 3: duplicate key 'cameras[0].name' (a key appears once in a map)");
 }
 
 }  // namespace

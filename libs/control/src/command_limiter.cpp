@@ -58,6 +58,14 @@ void CommandLimiter::reset() noexcept {
   a_ = {};
 }
 
+void CommandLimiter::resync(const BodyTwist& measured) noexcept {
+  BodyTwist v = is_finite(measured) ? measured : BodyTwist{};
+  clamp_norm(v.vx_mps, v.vy_mps, lim_.max_speed_mps);
+  v.wz_radps = std::clamp(v.wz_radps, -lim_.max_wz_radps, lim_.max_wz_radps);
+  v_ = kin_.saturate(v, max_wheel_radps_).twist;
+  a_ = {};
+}
+
 bool CommandLimiter::at_rest(double tol) const noexcept {
   return std::abs(v_.vx_mps) <= tol && std::abs(v_.vy_mps) <= tol && std::abs(v_.wz_radps) <= tol &&
          std::abs(a_.vx_mps) <= tol && std::abs(a_.vy_mps) <= tol && std::abs(a_.wz_radps) <= tol;

@@ -1,10 +1,44 @@
 #include "canefollow/control/command_pipeline.hpp"
 
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "canefollow/geometry/require.hpp"
+
 namespace canefollow {
 
 namespace {
 // The commanded motion counts as at rest below this (m/s, rad/s, and their rates).
 constexpr double kAtRestTol = 1e-4;
+
+double require_non_negative(const char* field, double value) {
+  if (!std::isfinite(value) || value < 0.0) {
+    throw std::invalid_argument(std::string(field) + " = " + std::to_string(value) +
+                                ": must be finite and >= 0");
+  }
+  return value;
+}
+
+double checked_positive(const char* field, double value) {
+  require_positive(field, value);
+  return value;
+}
+
+// The person's ground speed |u| from the apparent rate of P_hc in the body frame and the
+// robot's own twist: u = d/dt p + v + wz x p, wz x p = (-wz y, wz x) (following_controller.hpp).
+// NaN when unknown.
+double person_speed_mps(const Pose2& p, const BodyTwist& rate, const BodyTwist& robot) {
+  const double ux = rate.vx_mps + robot.vx_mps - robot.wz_radps * p.y;
+  const double uy = rate.vy_mps + robot.vy_mps + robot.wz_radps * p.x;
+  return std::hypot(ux, uy);
+}
+
+// Time constant of the low-pass on the person's estimated speed the catch-up cap uses: the
+// estimate swings with the gait and overshoots while the robot accelerates (a few tenths of
+// m/s for a fraction of a second); 1 s averages that out and still follows a change of pace.
+constexpr double kPersonSpeedTauS = 1.0;
 }  // namespace
 
 CommandPipeline::CommandPipeline(const Config& cfg)
@@ -12,7 +46,11 @@ CommandPipeline::CommandPipeline(const Config& cfg)
       supervisor_(cfg.safety, cfg.limits),
       limiter_(cfg.limits, cfg.base),
       kinematics_(cfg.base),
-      max_wheel_radps_(cfg.base.max_wheel_radps) {}
+      max_wheel_radps_(cfg.base.max_wheel_radps),
+      period_s_(cfg.dt_s()),
+      resume_window_s_(require_non_negative("safety.resume_window_s", cfg.safety.resume_window_s)),
+      catchup_margin_mps_(
+          checked_positive("safety.catchup_margin_mps", cfg.safety.catchup_margin_mps)) {}
 
 TickCommand CommandPipeline::step(double t_s, double dt_s, const ControlInputs& in) noexcept {
   TickCommand out;
@@ -22,11 +60,14 @@ TickCommand CommandPipeline::step(double t_s, double dt_s, const ControlInputs& 
   si.right_seen = in.right_seen;
   si.estimate_valid = is_finite(in.est_phc);
   si.operator_estop = in.operator_estop;
+  si.operator_reset = in.operator_reset;
+  si.loop_stalled = in.loop_stalled;
   si.status_valid = in.base.valid;
   si.link_ok = in.base.link_ok;
   si.estop_active = in.base.estop_active;
   si.remote_stop = in.base.remote_stop;
   si.motor_fault = in.base.motor_fault;
+  si.watchdog_tripped = in.base.watchdog_tripped;
   si.force_x_n = in.base.force_x_n;
   si.force_y_n = in.base.force_y_n;
   si.force_z_n = in.base.force_z_n;
@@ -39,8 +80,38 @@ TickCommand CommandPipeline::step(double t_s, double dt_s, const ControlInputs& 
   out.enable = d.enable;
   out.estop = d.estop;
 
-  // A fresh controller (integrators, derivative history) each time following starts.
-  if (d.has_event && d.event.to == SafetyState::kFollowing) controller_.reset();
+  // A fresh controller (integrators, derivative history) each time following starts; after
+  // a stop, the catch-up cap for the resume window.
+  if (d.has_event && d.event.to == SafetyState::kFollowing) {
+    controller_.reset();
+    if (d.event.from == SafetyState::kStopped || d.event.from == SafetyState::kStopping) {
+      catching_up_ = true;
+      catchup_min_until_s_ = t_s + resume_window_s_;
+    }
+  }
+  // The commanded motion no longer describes the wheels: restart from the measured twist.
+  const BodyTwist measured =
+      in.base.valid ? kinematics_.forward(in.base.w_meas_radps) : BodyTwist{};
+  // The person's speed, low-passed on every tick with a usable estimate (kept while unknown).
+  const BodyTwist robot = is_finite(in.robot_twist_meas) ? in.robot_twist_meas : measured;
+  const double u_mps = person_speed_mps(in.est_phc, in.phc_rate_body, robot);
+  if (std::isfinite(u_mps) && std::isfinite(dt_s) && dt_s > 0.0) {
+    person_speed_lp_mps_ = have_person_speed_
+                               ? person_speed_lp_mps_ + dt_s / (kPersonSpeedTauS + dt_s) *
+                                                            (u_mps - person_speed_lp_mps_)
+                               : u_mps;
+    have_person_speed_ = true;
+  }
+  // After a resync the ramp starts now, from the measured motion: its first step is one
+  // period's, not the time since the last tick (a stall's, a clock jump's), which would be a
+  // step of up to 0.1 s of acceleration to wheels that are at the measured speed.
+  double dt_limiter_s = dt_s;
+  if (d.resync) {
+    limiter_.resync(measured);
+    out.resynced = true;
+    out.resync_body = limiter_.velocity();
+    if (dt_limiter_s > period_s_) dt_limiter_s = period_s_;
+  }
 
   BodyTwist limited{};
   switch (d.action) {
@@ -49,16 +120,28 @@ TickCommand CommandPipeline::step(double t_s, double dt_s, const ControlInputs& 
       fi.est_phc = in.est_phc;
       fi.phc_rate_body = in.phc_rate_body;
       fi.robot_twist_meas = in.robot_twist_meas;
-      if (!is_finite(fi.robot_twist_meas) && in.base.valid) {
-        fi.robot_twist_meas = kinematics_.forward(in.base.w_meas_radps);
-      }
+      if (!is_finite(fi.robot_twist_meas) && in.base.valid) fi.robot_twist_meas = measured;
       out.controller_body = controller_.step(dt_s, fi);
-      limited = limiter_.step(out.controller_body, dt_s);
+      BodyTwist request = out.controller_body;
+      if (catching_up_) {
+        out.speed_cap_mps = person_speed_lp_mps_ + catchup_margin_mps_;
+        const double v = std::hypot(request.vx_mps, request.vy_mps);
+        if (v > out.speed_cap_mps) {
+          const double s = out.speed_cap_mps / v;
+          request.vx_mps *= s;
+          request.vy_mps *= s;
+        } else if (t_s >= catchup_min_until_s_) {
+          // Caught up: past the window, the controller no longer asks for more than the cap.
+          // A cap lifted on time alone let the controller sprint to close what was left.
+          catching_up_ = false;
+        }
+      }
+      limited = limiter_.step(request, dt_limiter_s);
       break;
     }
     case SafetyAction::kStop:
     case SafetyAction::kBrake:
-      limited = limiter_.stop(d.decel_mps2, dt_s);
+      limited = limiter_.stop(d.decel_mps2, dt_limiter_s);
       break;
     case SafetyAction::kCut:
       limiter_.reset();  // zero at once, no ramp

@@ -8,8 +8,6 @@
 
 namespace canefollow {
 
-namespace {}  // namespace
-
 const char* to_string(SafetyState s) noexcept {
   switch (s) {
     case SafetyState::kIdle:
@@ -91,6 +89,18 @@ SafetyDecision SafetySupervisor::transition(double t_s, SafetyState to,
   return decide(d);
 }
 
+SafetyDecision SafetySupervisor::restart(double t_s, SafetyState to, const char* cause) noexcept {
+  run_active_ = false;
+  SafetyDecision d = transition(t_s, to, cause);
+  d.resync = true;
+  return d;
+}
+
+SafetyDecision SafetySupervisor::enter_estop(double t_s, const char* cause) noexcept {
+  estop_released_ = false;
+  return transition(t_s, SafetyState::kEstop, cause);
+}
+
 SafetyDecision SafetySupervisor::step(double t_s, const SafetyInputs& in) noexcept {
   // Detections: the time of the last one, and the current "steady" run.
   const bool any = in.left_seen || in.right_seen;
@@ -110,9 +120,9 @@ SafetyDecision SafetySupervisor::step(double t_s, const SafetyInputs& in) noexce
   }
   const bool lost = !seen_any_ || !(t_s - t_last_any_ < cfg_.lost_timeout_s);
 
-  // Handle load: the magnitude of the 3-axis force, so that leaning on the cane (mostly
-  // vertical) and falling onto it (vertical and horizontal) both count; a non-finite force
-  // is treated as an overload.
+  // Handle load (rule 4): the magnitude of the 3-axis force, so that leaning on the cane
+  // (mostly vertical) and falling onto it (vertical and horizontal) both count; a non-finite
+  // force is treated as an overload.
   const double force_n = std::sqrt(in.force_x_n * in.force_x_n + in.force_y_n * in.force_y_n +
                                    in.force_z_n * in.force_z_n);
   const bool overload = !std::isfinite(force_n) || force_n > cfg_.handle_force_limit_n;
@@ -126,21 +136,38 @@ SafetyDecision SafetySupervisor::step(double t_s, const SafetyInputs& in) noexce
 
   const bool steady = run_active_ && run_left_ && run_right_ &&
                       t_s - t_run_start_ >= cfg_.reacquire_s && in.estimate_valid;
-  const bool can_follow = steady && !hold && in.status_valid;
+  const bool can_follow = steady && !hold && in.status_valid && !in.watchdog_tripped;
 
   const bool estop_rising = in.estop_active && !prev_estop_active_;
   prev_estop_active_ = in.estop_active;
+  const bool reset_rising = in.operator_reset && !prev_reset_;
+  prev_reset_ = in.operator_reset;
+  const bool watchdog = in.status_valid && in.watchdog_tripped;
+  const bool watchdog_rising = watchdog && !prev_watchdog_;
+  if (in.status_valid) prev_watchdog_ = in.watchdog_tripped;
   const bool fault_link = in.status_valid && !in.link_ok;
 
-  // 1. E-stop.
+  // 1. E-stop, latched until a reset after the release.
+  const bool estop_engaged = in.operator_estop || in.remote_stop;
   if (state_ != SafetyState::kEstop) {
-    if (in.operator_estop) return transition(t_s, SafetyState::kEstop, "operator e-stop");
-    if (in.remote_stop) return transition(t_s, SafetyState::kEstop, "remote stop");
-    if (estop_rising) return transition(t_s, SafetyState::kEstop, "mcu e-stop active");
+    if (in.operator_estop) return enter_estop(t_s, "operator e-stop");
+    if (in.remote_stop) return enter_estop(t_s, "remote stop");
+    if (estop_rising) return enter_estop(t_s, "mcu e-stop active");
   } else {
-    if (in.operator_estop || in.remote_stop) return decide({});
+    if (estop_engaged) {
+      estop_released_ = false;
+      if (reset_rising) {
+        return transition(t_s, SafetyState::kEstop, "reset ignored (e-stop engaged)");
+      }
+      return decide({});
+    }
+    if (!estop_released_) {
+      estop_released_ = true;
+      return transition(t_s, SafetyState::kEstop, "e-stop released (awaiting reset)");
+    }
+    if (!reset_rising) return decide({});
     braking_ = false;
-    return transition(t_s, SafetyState::kStopped, "e-stop released");
+    return restart(t_s, SafetyState::kStopped, "e-stop reset");
   }
   // 2. Fault.
   if (state_ != SafetyState::kFault) {
@@ -149,9 +176,16 @@ SafetyDecision SafetySupervisor::step(double t_s, const SafetyInputs& in) noexce
   } else {
     if (fault_link || in.motor_fault) return decide({});
     braking_ = false;
-    return transition(t_s, SafetyState::kStopped, "fault cleared");
+    return restart(t_s, SafetyState::kStopped, "fault cleared");
   }
-  // 3.-5. Following, stopping, stopped, idle.
+  // 3. Loop stall, MCU watchdog trip: stop from the measured motion, reacquire afresh.
+  const bool watchdog_trip = watchdog_rising || (watchdog && state_ == SafetyState::kFollowing);
+  if (in.loop_stalled || watchdog_trip) {
+    const char* cause = in.loop_stalled ? "loop stall" : "mcu watchdog tripped";
+    const bool moving = state_ == SafetyState::kFollowing || state_ == SafetyState::kStopping;
+    return restart(t_s, moving ? SafetyState::kStopping : state_, cause);
+  }
+  // 4.-6. Following, stopping, stopped, idle.
   switch (state_) {
     case SafetyState::kFollowing:
       if (overload) {

@@ -88,6 +88,143 @@ TEST(CommandPipeline, EstopZeroesAtOnce) {
   EXPECT_EQ(c.cmd_body.vx_mps, 0.0);
 }
 
+// The wheels' measured speeds for a body twist (what the STATUS reports).
+WheelSpeeds wheels_of(const CommandPipeline& p, const BodyTwist& v) {
+  return p.kinematics().inverse(v);
+}
+
+// Following a person 0.8 m further ahead than the target, the wheels tracking the command,
+// until the command is fast: returns the time of the next tick.
+double follow_until_fast(CommandPipeline& p, double min_speed_mps, TickCommand& c) {
+  double t = 0.0;
+  for (int k = 0; k < 600; ++k, t += kDt) {
+    ControlInputs in = healthy(1.15, 0.45, 0.0);
+    in.robot_twist_meas = c.cmd_body;
+    in.base.w_meas_radps = wheels_of(p, c.cmd_body);
+    c = p.step(t, kDt, in);
+    if (c.state == SafetyState::kFollowing && c.cmd_body.vx_mps > min_speed_mps) break;
+  }
+  return t + kDt;
+}
+
+// A loop stall (the tick comes 0.3 s late; meanwhile the MCU's watchdog ramped the wheels
+// down to 0.2 m/s) while following at over 1 m/s: the limiter restarts from the measured
+// 0.2 m/s, so the commands from the stall on are one ramp within every limit from there; the
+// robot stops, reacquires, and follows again with a ramp. Without the resync the tick after
+// the stall commanded the pre-stall speed minus one tick of deceleration (about 1 m/s) to
+// wheels turning at 0.2 m/s.
+TEST(CommandPipeline, AStallThenResumeIsARampFromTheMeasuredSpeed) {
+  const Config cfg;
+  CommandPipeline p(cfg);
+  TickCommand c;
+  double t = follow_until_fast(p, 1.0, c);
+  ASSERT_GT(c.cmd_body.vx_mps, 1.0);
+  t += 0.3;
+  const BodyTwist measured{0.2, 0.0, 0.0};
+  ControlInputs in = healthy(1.15, 0.45, 0.0);
+  in.loop_stalled = true;
+  in.robot_twist_meas = measured;
+  in.base.w_meas_radps = wheels_of(p, measured);
+  c = p.step(t, 0.1, in);  // the loop clamps dt to 0.1 s
+  EXPECT_EQ(c.state, SafetyState::kStopping);
+  EXPECT_STREQ(c.event.cause, "loop stall");
+  ASSERT_TRUE(c.resynced);
+  EXPECT_NEAR(c.resync_body.vx_mps, 0.2, 1e-9);
+  // The first command after the stall: one period's step of the stop from 0.2 (the ramp
+  // starts at the resync, not 0.1 s before it).
+  EXPECT_LE(c.cmd_body.vx_mps, 0.2);
+  EXPECT_GE(c.cmd_body.vx_mps, 0.2 - cfg.limits.max_accel_mps2 * kDt);
+  LimitChecker chk(cfg.limits, cfg.base);
+  chk.restart(c.resync_body);
+  chk.check(c.cmd_body, kDt);
+  bool stopped = false;
+  bool following = false;
+  double max_speed_after = 0.0;
+  for (int k = 0; k < 360; ++k) {
+    t += kDt;
+    ControlInputs next = healthy(1.15, 0.45, 0.0);
+    next.robot_twist_meas = c.cmd_body;
+    next.base.w_meas_radps = wheels_of(p, c.cmd_body);
+    c = p.step(t, kDt, next);
+    ASSERT_FALSE(c.resynced) << k;
+    chk.check(c.cmd_body, kDt);
+    stopped = stopped || c.state == SafetyState::kStopped;
+    following = following || (stopped && c.state == SafetyState::kFollowing);
+    max_speed_after = std::max(max_speed_after, c.cmd_body.vx_mps);
+  }
+  EXPECT_TRUE(stopped);
+  EXPECT_TRUE(following);
+  EXPECT_GT(max_speed_after, 0.5);  // it did follow again, through the same limits
+}
+
+// After a stop (the person lost for 1.5 s), following resumes with the person 0.8 m further
+// ahead than the target, walking at 0.8 m/s all along: for safety.resume_window_s (3 s) and
+// then until the controller's request first fits within it (caught up), the command's speed
+// stays at or below 0.8 + catchup_margin_mps (0.5) = 1.3 m/s (the estimated speed is exact
+// here, so its low-pass is too). The gap closes at about 0.5 m/s, in 0.8 / 0.5 = 1.6 s plus
+// the ramp and the controller's settling, so the cap lifts soon after the 3 s; after it lifts the
+// robot walks at the person's pace, never a sprint: the whole resume stays within 1.3 m/s. Without
+// the cap the resumed command ran to the speed limit at once (seen: 1.99 m/s to catch 25 cm); with
+// a cap lifted on time alone, to the 2 m/s limit at its end.
+TEST(CommandPipeline, CatchUpAfterAResumeIsBoundedByThePersonsSpeedPlusTheMargin) {
+  const Config cfg;
+  ASSERT_DOUBLE_EQ(cfg.safety.resume_window_s, 3.0);
+  ASSERT_DOUBLE_EQ(cfg.safety.catchup_margin_mps, 0.5);
+  CommandPipeline p(cfg);
+  const double u_person = 0.8;
+  double t = 0.0;
+  TickCommand c;
+  // The person at (x, 0.45) in the body frame walking straight ahead at u_person, seen from
+  // the robot moving at the last command: the apparent rate d/dt p = u - v - wz x p.
+  double x_person = 0.35;  // body frame, integrated from the relative motion
+  auto walking = [&](double x, bool seen) {
+    ControlInputs in = healthy(x, 0.45, 0.0);
+    const BodyTwist v = c.cmd_body;
+    in.robot_twist_meas = v;
+    in.base.w_meas_radps = wheels_of(p, v);
+    in.phc_rate_body = {u_person - v.vx_mps + v.wz_radps * 0.45, -v.vy_mps - v.wz_radps * x,
+                        -v.wz_radps};
+    in.left_seen = in.right_seen = seen;
+    return in;
+  };
+  // At the target: idle -> following (no cap from idle), then lost for 1.5 s.
+  for (; t < 1.0; t += kDt) c = p.step(t, kDt, walking(0.35, true));
+  ASSERT_EQ(c.state, SafetyState::kFollowing);
+  for (const double t_end = t + 1.5; t < t_end; t += kDt) c = p.step(t, kDt, walking(0.35, false));
+  ASSERT_EQ(c.state, SafetyState::kStopped);
+  x_person = 1.15;
+  double t_resume = -1.0;
+  double t_lifted = -1.0;
+  double max_capped = 0.0;
+  double max_resumed = 0.0;
+  for (const double t_end = t + 8.0; t < t_end; t += kDt) {
+    c = p.step(t, kDt, walking(x_person, true));
+    // The person's position in the new body frame: it walks u_person, the robot cmd_body.
+    x_person += (u_person - c.cmd_body.vx_mps) * kDt;
+    if (c.has_event && c.event.to == SafetyState::kFollowing) {
+      EXPECT_EQ(c.event.from, SafetyState::kStopped);
+      t_resume = t;
+    }
+    if (t_resume < 0.0) continue;
+    const double speed = std::hypot(c.cmd_body.vx_mps, c.cmd_body.vy_mps);
+    max_resumed = std::max(max_resumed, speed);
+    if (std::isfinite(c.speed_cap_mps)) {
+      EXPECT_LT(t_lifted, 0.0) << "the cap came back after it lifted";
+      EXPECT_NEAR(c.speed_cap_mps, 1.3, 1e-9);
+      max_capped = std::max(max_capped, speed);
+    } else if (t_lifted < 0.0) {
+      t_lifted = t;
+    }
+  }
+  ASSERT_GT(t_resume, 0.0);
+  ASSERT_GT(t_lifted, t_resume);
+  EXPECT_GE(t_lifted - t_resume, 3.0 - 1e-6);  // the window
+  EXPECT_LT(t_lifted - t_resume, 5.0);         // and soon after it, caught up
+  EXPECT_GT(max_capped, 1.25);                 // it does catch up at the capped speed
+  EXPECT_LE(max_resumed, 1.3 + 1e-9);          // and never sprints, before or after the cap lifts
+  EXPECT_NEAR(x_person, 0.35, 0.05);           // back at the target
+}
+
 TEST(CommandPipeline, SeededGarbageKeepsEveryLimitAndNoNan) {
   const Config cfg;
   CommandPipeline p(cfg);
@@ -124,6 +261,9 @@ TEST(CommandPipeline, SeededGarbageKeepsEveryLimitAndNoNan) {
     in.left_seen = visible && u01(rng) < 0.9;
     in.right_seen = visible && u01(rng) < 0.9;
     in.operator_estop = estop;
+    in.operator_reset = u01(rng) < 0.01;
+    in.base.watchdog_tripped = u01(rng) < 0.0005;
+    in.loop_stalled = u01(rng) < 0.0005;
     in.base.link_ok = u01(rng) > 0.0005;
     in.base.motor_fault = u01(rng) < 0.0002;
     in.base.force_x_n = garbage(force);
@@ -139,6 +279,7 @@ TEST(CommandPipeline, SeededGarbageKeepsEveryLimitAndNoNan) {
       continue;
     }
     follow_ticks += c.action == SafetyAction::kFollow ? 1 : 0;
+    if (c.resynced) chk.restart(c.resync_body);  // the wheels were at resync_body
     chk.check(c.cmd_body, kDt);
     expect_wheels_are_ik_of_logged(p, c);
     if (::testing::Test::HasFailure()) {

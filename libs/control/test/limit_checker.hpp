@@ -38,9 +38,10 @@ class LimitChecker {
     prev_v_ = v;
     prev_a_ = a;
   }
-  // After a cut (e-stop, fault) the motion restarts from rest.
-  void restart() {
-    prev_v_ = {};
+  // After a cut (e-stop, fault) the motion restarts from rest; after a resync, from the
+  // measured twist at zero acceleration.
+  void restart(const BodyTwist& v = {}) {
+    prev_v_ = v;
     prev_a_ = {};
   }
   double max_speed_seen = 0.0;

@@ -119,6 +119,11 @@ void check_detector_config(const DetectorConfig& c) {
   }
 }
 
+bool detector_accepts_size(int width_px, int height_px, double decimate) {
+  return decimated_px(width_px, decimate) >= kMinDecimatedImagePx &&
+         decimated_px(height_px, decimate) >= kMinDecimatedImagePx;
+}
+
 int tag_family_size(const std::string& family) {
   const FamilyPtr f = make_family(family);
   return static_cast<int>(f->ncodes);
@@ -184,6 +189,8 @@ std::vector<TagDetection> Detector::detect(const cv::Mat& gray8, int camera_inde
         "detector input image has OpenCV type {} with {} channel(s); allowed: CV_8UC1 (8-bit gray)",
         gray8.type(), gray8.channels()));
   }
+  // The library reads out of bounds on an image too small after its decimation.
+  if (!detector_accepts_size(gray8.cols, gray8.rows, impl_->config.decimate)) return {};
   // The library reads the pixels in place (stride = row step); it does not write them.
   image_u8_t im{gray8.cols, gray8.rows, static_cast<int32_t>(gray8.step[0]),
                 const_cast<uint8_t*>(gray8.ptr<uint8_t>(0))};

@@ -173,6 +173,40 @@ TEST(Detector, RejectsEmptyAndNonGrayImages) {
   EXPECT_TRUE(d.detect(cv::Mat(48, 64, CV_8UC1, cv::Scalar::all(128)), 0).empty());
 }
 
+// libapriltag 3.3 read out of bounds (segfault, exit 139 of `canefollow detect`) on an image 2
+// rows high or less after its decimation: 100x2 px, 5x5 at decimate 1.5 (5 / 3 * 2 = 2 rows),
+// 16x16 at decimate 8 (1 + 15 / 8 = 2 rows). Without the size check this test crashes.
+TEST(Detector, ImageTooSmallForTheDecimationHasNoDetections) {
+  struct Case {
+    int width, height;
+    double decimate;
+  };
+  for (const Case& c : {Case{100, 2, 1.0}, Case{5, 5, 1.5}, Case{16, 16, 8.0}, Case{2, 100, 1.5},
+                        Case{1, 1, 1.0}, Case{7, 640, 1.0}}) {
+    SCOPED_TRACE(std::to_string(c.width) + "x" + std::to_string(c.height) + " at " +
+                 std::to_string(c.decimate));
+    DetectorConfig config;
+    config.decimate = c.decimate;
+    Detector d("tag36h11", config);
+    EXPECT_FALSE(detector_accepts_size(c.width, c.height, c.decimate));
+    cv::Mat noise(c.height, c.width, CV_8UC1);
+    cv::randu(noise, 0, 256);
+    EXPECT_TRUE(d.detect(noise, 0).empty());
+  }
+  // The smallest accepted sizes (8 px each way after decimation) run the library.
+  for (const Case& c : {Case{8, 8, 1.0}, Case{12, 12, 1.5}, Case{57, 57, 8.0}}) {
+    EXPECT_TRUE(detector_accepts_size(c.width, c.height, c.decimate));
+    EXPECT_FALSE(detector_accepts_size(c.width - 1, c.height, c.decimate));
+    EXPECT_FALSE(detector_accepts_size(c.width, c.height - 1, c.decimate));
+    DetectorConfig config;
+    config.decimate = c.decimate;
+    Detector d("tag36h11", config);
+    cv::Mat noise(c.height, c.width, CV_8UC1);
+    cv::randu(noise, 0, 256);
+    EXPECT_NO_THROW(d.detect(noise, 0));
+  }
+}
+
 TEST(Detector, RejectsOutOfRangeConfigNamingTheField) {
   DetectorConfig c;
   c.decimate = 0.5;

@@ -7,6 +7,8 @@
 //          --(solve_tag_pose, both IPPE solutions)--> tag poses
 //          --(LegFusion: eqs. 2-11 or the improved estimator)--> P_hc and its rate
 //          --(CommandPipeline: controller, safety supervisor, limits, eq. 12)--> WheelCommand
+#include <array>
+#include <csignal>
 #include <memory>
 #include <span>
 #include <vector>
@@ -14,6 +16,7 @@
 #include "canefollow/backends/seam.hpp"
 #include "canefollow/config/config.hpp"
 #include "canefollow/control/command_pipeline.hpp"
+#include "canefollow/fusion/camera_health.hpp"
 #include "canefollow/fusion/leg_fusion.hpp"
 #include "canefollow/fusion/person_tracker.hpp"
 #include "canefollow/kinematics/odometry.hpp"
@@ -22,6 +25,23 @@
 #include "canefollow/runtime/clock.hpp"
 
 namespace canefollow {
+
+/// The loop's timing since the start (run_following counts; the tick records it).
+struct LoopStats {
+  long ticks = 0;           // ticks run
+  long overruns = 0;        // ticks that woke more than one period after their scheduled time
+  double max_late_s = 0.0;  // the largest lateness of a tick behind its scheduled time
+  long stalls = 0;          // ticks more than base.command_timeout_ms after the previous one
+};
+
+/// What the loop, not the sensors, tells one tick.
+struct TickInputs {
+  bool operator_estop = false;  // the operator's e-stop, engaged while true
+  bool operator_reset = false;  // the operator's e-stop reset (a rising edge counts once)
+  double late_s = 0.0;          // how far behind its scheduled time the tick runs
+  bool overrun = false;         // late by more than one period (the missed ticks are dropped)
+  bool stalled = false;         // later than base.command_timeout_ms after the previous tick
+};
 
 /// Everything one tick decided, for logging (references stay valid until the next tick).
 struct TickRecord {
@@ -38,6 +58,11 @@ struct TickRecord {
   const TickCommand* command = nullptr;
   WheelCommand wheel_command;  // what was sent
   BaseStatus status;           // what the base reported before this tick
+  // Camera health: this tick's changes, and per camera its health and counts so far.
+  std::span<const CameraHealthEvent> health_events;
+  std::span<const CameraHealthStatus> camera_health;
+  double late_s = 0.0;  // this tick's lateness behind its scheduled time
+  LoopStats loop;       // the loop's timing so far, this tick included
 };
 
 class FollowingLoop {
@@ -46,10 +71,10 @@ class FollowingLoop {
   /// a configuration they refuse (naming the field).
   explicit FollowingLoop(const Config& cfg);
 
-  /// One tick at `t_s`: runs perception on `frames`, fusion and control; returns the record.
-  /// `operator_estop` is the operator's e-stop (remote or command line).
+  /// One tick at `t_s` (the time it really runs at): runs perception on `frames`, fusion and
+  /// control; returns the record. `inputs`: the operator's e-stop and reset, the tick's timing.
   const TickRecord& tick(double t_s, std::span<const CameraFrame> frames, const BaseStatus& status,
-                         bool operator_estop = false);
+                         const TickInputs& inputs = {});
 
   const Config& config() const { return cfg_; }
 
@@ -67,8 +92,13 @@ class FollowingLoop {
   MecanumKinematics kinematics_;
   std::vector<TagDetection> detections_;
   std::vector<TagPose> poses_;
+  CameraHealthMonitor health_;
+  std::array<double, 2> leg_tag_z_m_{};  // body-frame height of each leg's newest used tag
   double last_capture_s_ = 0.0;
+  std::vector<double> camera_capture_s_;  // each camera's newest capture time, earlier ticks
+  std::vector<double> camera_newest_s_;   // ... including this tick's frames
   double latency_estimate_s_ = 0.0;
+  LoopStats stats_;
   TickRecord record_;
 };
 
@@ -80,15 +110,28 @@ class TickObserver {
 };
 
 struct RunLimits {
-  double duration_s = 0.0;                    // stop after this much loop time (0: never)
-  const volatile int* stop_flag = nullptr;    // stop when *stop_flag != 0 (Ctrl-C)
-  const volatile bool* estop_flag = nullptr;  // operator e-stop when true
+  double duration_s = 0.0;                  // stop after this much loop time (0: never)
+  const volatile int* stop_flag = nullptr;  // stop when *stop_flag != 0 (Ctrl-C)
+  // The operator's e-stop: engaged while *estop_flag != 0 (a signal handler may set it).
+  const volatile std::sig_atomic_t* estop_flag = nullptr;
+  // The operator's e-stop reset: a request, set to 1 by the operator (a signal handler) and
+  // cleared by the loop when it passes the reset to a tick.
+  volatile std::sig_atomic_t* reset_flag = nullptr;
   bool hold_still = false;  // run the loop but send braked commands (a robot on a bench)
 };
 
 /// The loop itself: on every tick of the clock at cfg.rate_hz, read the cameras and the
 /// base, run the FollowingLoop, write the wheel command, tell the observer. Returns the
 /// number of ticks run. The last command sent before returning disables the wheels.
+///
+/// Timing: each tick reads the clock after sleeping until its scheduled time and runs at
+/// that real time (cameras, base and tick all see it; with a simulated clock the two are the
+/// same). A tick late by more than one period is an overrun: it runs at once and the
+/// schedule drops to the next period boundary after it (the missed ticks are not run in a
+/// burst, lateness does not accumulate). A tick more than base.command_timeout_ms after the
+/// previous one (the MCU's watchdog has tripped, or is about to) is a loop stall: the
+/// supervisor stops the robot, the limiter restarts from the measured motion and following
+/// resumes only after a steady reacquire. The counts are in TickRecord::loop.
 long run_following(Clock& clock, CameraSource& cameras, BaseBackend& base, FollowingLoop& loop,
                    TickObserver& observer, const RunLimits& limits);
 

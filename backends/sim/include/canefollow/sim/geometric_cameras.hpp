@@ -156,6 +156,7 @@ class GeometricCameras {
   bool occluded(const Vec3& p_world_from, const Vec3& p_world_to, const SceneSnapshot& scene,
                 int tag_index) const;
   bool camera_failed(int camera, double t) const;
+  bool camera_frozen(int camera, double t) const;
   bool tag_hidden(int tag_id, int leg, double t) const;
   void add_false_detection(int camera, std::vector<TagDetection>& out);
 
@@ -165,6 +166,8 @@ class GeometricCameras {
   std::vector<Pose3> X_body_cam_;
   std::mt19937 rng_;
   std::optional<FrameSchedule> schedule_;
+  // Each camera's last delivered frame: a frozen camera (camera_freeze) delivers it again.
+  std::vector<CameraFrame> last_frame_;
 };
 
 }  // namespace canefollow::sim

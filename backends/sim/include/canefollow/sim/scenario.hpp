@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "canefollow/config/config.hpp"
 #include "canefollow/geometry/geometry.hpp"
 #include "canefollow/sim/path.hpp"
 
@@ -41,7 +42,26 @@ struct SpeedProfile {
   double speed_at(double t_s, double subject_speed_mps) const;
 };
 
-enum class EventType { kHideTags, kCameraFail, kStop, kStumble, kPush };
+enum class EventType {
+  kHideTags,
+  kCameraFail,
+  kStop,
+  kStumble,
+  kPush,
+  // Fault injection (docs/scenarios.md): the cameras, the link, the microcontroller, the motors
+  // and the host's scheduling and clock.
+  kCameraFreeze,
+  kLinkStall,
+  kLinkCorrupt,
+  kMcuReset,
+  kMotorFault,
+  kLoopStall,
+  kClockJump,
+  // The operator (host side): the e-stop, engaged for duration_s then released, and the
+  // deliberate reset the latched e-stop needs before motion (ISO 13850).
+  kEstop,
+  kReset,
+};
 enum class LegSelect { kNone, kLeft, kRight, kBoth };
 
 struct Event {
@@ -57,6 +77,12 @@ struct Event {
   Vec2 lurch_m = Vec2::Zero();
   // kPush: force on the handle in the body frame, N.
   Vec3 force_n = Vec3::Zero();
+  // kMotorFault: the wire wheel index (0..3, eq. 12 order).
+  int wheel = 0;
+  // kLinkCorrupt: the probability that a byte on the link (either direction) has a bit flipped.
+  double byte_error_rate = 0.0;
+  // kClockJump: how far the host clock jumps forward, s.
+  double jump_s = 0.0;
 
   bool active(double t) const { return t >= t_s && t < t_s + duration_s; }
 };
@@ -111,6 +137,16 @@ struct Scenario {
   double bench_duration_s() const;
 };
 
+/// How far the host's clock is ahead of the world's at world time `t_world_s`: the sum of the
+/// clock_jump events at or before it (0 without them). The simulated loop, base and cameras
+/// stamp with world time plus this offset.
+double host_clock_offset_s(const Scenario& scenario, double t_world_s);
+
+/// The operator's e-stop at world time `t_s`: engaged during an `estop` event.
+bool operator_estop_at(const Scenario& scenario, double t_s);
+/// The first `reset` event in (t_prev_s, t_s] (a press of the reset, once per event).
+bool operator_reset_in(const Scenario& scenario, double t_prev_s, double t_s);
+
 /// The names of the built-in scenarios (files `<name>.yaml` in the scenarios folder).
 const std::vector<std::string>& builtin_scenario_names();
 
@@ -120,5 +156,11 @@ Scenario load_scenario(const std::string& name_or_path, const std::string& scena
 
 /// Parses the text of a scenario file; `source` names it in error messages.
 Scenario scenario_from_yaml_string(const std::string& yaml, const std::string& source);
+
+/// Checks what a scenario says about the robot against its configuration: every camera index
+/// of an event is one of the config's cameras, and a bench-tag scenario's tag_id is the
+/// configured t0 (tags.left_ids[0], whose attachment the carried tag stands for). Throws
+/// ScenarioError naming the file, the key, the value and what is allowed.
+void check_scenario_with_config(const Scenario& scenario, const Config& config);
 
 }  // namespace canefollow::sim

@@ -27,6 +27,7 @@ class ImageCameras {
 
  private:
   bool camera_failed(int camera, double t_s) const;
+  bool camera_frozen(int camera, double t_s) const;
   bool tag_hidden(int tag_id, int leg, double t_s) const;
 
   Config cfg_;
@@ -39,6 +40,7 @@ class ImageCameras {
   std::vector<RenderTag> tags_;
   std::vector<RenderCylinder> cylinders_;
   std::optional<FrameSchedule> schedule_;
+  std::vector<CameraFrame> last_frame_;  // delivered again while a camera is frozen
 };
 
 }  // namespace canefollow::sim

@@ -62,6 +62,31 @@ struct DetectorConfig {
   double min_decision_margin = 20.0;
 };
 
+/// One side of an image of `px` pixels after the AprilTag library's quad decimation by
+/// `decimate` (libapriltag 3.3 image_u8_decimate: a factor of exactly 1.5 keeps 2 of every 3
+/// pixels; any other factor above 1 is truncated to an integer k and keeps 1 + (px - 1) / k).
+inline int decimated_px(int px, double decimate) {
+  if (px <= 0) return 0;
+  if (static_cast<float>(decimate) == 1.5f) return px / 3 * 2;
+  if (!(decimate >= 2.0)) return px;  // (1, 2) truncates to 1; NaN and <= 1: no decimation
+  const int k = decimate < 1e6 ? static_cast<int>(static_cast<float>(decimate)) : 1000000;
+  return 1 + (px - 1) / k;
+}
+
+/// The fewest pixels on each side of the decimated image the detector is run on. The library
+/// reads out of bounds on an image 2 rows high (or 0 columns wide) after decimation
+/// (libapriltag 3.3, measured: 100x2 px, 5x5 at decimate 1.5, 16x16 at decimate 8 crash,
+/// 1x100 and 100x3 do not), and no tag fits in fewer than 8 px: the smallest family, tag16h5,
+/// is 8 cells across with its white border.
+inline constexpr int kMinDecimatedImagePx = 8;
+
+/// The smallest image side that keeps kMinDecimatedImagePx after decimation by `decimate`.
+inline int min_image_px(double decimate) {
+  int px = kMinDecimatedImagePx;
+  while (decimated_px(px, decimate) < kMinDecimatedImagePx) ++px;
+  return px;
+}
+
 struct AttachmentConfig {
   double l_t_m = 0.0225;  // eqs. 3-4, l_t
   double d_t_m = 0.050;   // eqs. 3-4, d_t
@@ -222,6 +247,32 @@ struct SafetyConfig {
   double handle_force_limit_n = 120.0;   // handle load (3-axis magnitude) that brakes and holds
   double handle_force_release_n = 60.0;  // the load must fall below this to release
   double link_timeout_s = 0.1;           // STATUS silence that counts as a lost link
+  // A lost link not back this long (the serial base reconnects meanwhile) ends the run
+  // (docs/link.md): ten reconnect attempts, far beyond a USB re-enumeration or a stalled MCU.
+  double link_giveup_s = 2.0;
+  // After following resumes from a stop (person lost, handle hold, fault, e-stop, stall): the
+  // translational command is capped at the person's estimated speed plus catchup_margin_mps
+  // for at least resume_window_s and then until the controller's request first fits within
+  // the cap (caught up), so a gap that opened during the stop is closed at a walking pace.
+  double resume_window_s = 3.0;
+  double catchup_margin_mps = 0.5;
+};
+
+/// Camera health (runtime: the loop's CameraHealthMonitor, fusion/camera_health.hpp): a camera
+/// that delivers no frames, or frames without tags while the legs another camera sees are in
+/// its view, raises a health event (logged, kept apart from the safety events).
+struct HealthConfig {
+  // 60 frame periods at 120 Hz: far beyond a dropped frame or a late USB transfer.
+  double frame_timeout_s = 0.5;
+  // A working camera with a leg in view detects a tag within a few frames; occlusion by the
+  // other calf or an oblique tag lasts a fraction of a step (0.3-0.6 s), so 2 s is a fault.
+  double no_tags_timeout_s = 2.0;
+  double leg_recent_s = 0.25;  // a leg counts while some camera detected it this recently
+  double max_range_m = 1.2;    // a tag farther from a camera is too small to count on
+  // A tag seen more obliquely may go undetected: the detection rate falls from 88 % at
+  // 55-60 deg to 19 % at 70-75 deg (docs/simulation-parameters.md, image mode).
+  double max_view_angle_deg = 60.0;
+  double view_margin_px = 20.0;  // a leg closer to the image border is not "in view"
 };
 
 struct Config {
@@ -243,6 +294,7 @@ struct Config {
   LimitsConfig limits;
   BaseConfig base;
   SafetyConfig safety;
+  HealthConfig health;
 
   /// +1 for side: right (user on the robot's left), -1 for side: left: the sign of y in the
   /// following rule and the detection region.

@@ -39,6 +39,12 @@ class CommandLimiter {
   BodyTwist stop(double decel_mps2, double dt_s) noexcept;
   /// Forgets the motion (after a cut: e-stop or fault, where the wheels are stopped at once).
   void reset() noexcept;
+  /// Restarts from the measured motion `measured` at zero acceleration, so that the next
+  /// command is a jerk- and acceleration-limited ramp from what the wheels really do (after a
+  /// cut, a watchdog trip or a loop stall, when the commanded and the real motion differ).
+  /// The twist is first brought inside the velocity limits (wheels included), so the
+  /// feasibility invariant holds; a non-finite one resyncs to rest.
+  void resync(const BodyTwist& measured) noexcept;
 
   const BodyTwist& velocity() const { return v_; }
   const BodyTwist& acceleration() const { return a_; }

@@ -7,7 +7,16 @@
 // The structs mirror the seam's (backends/seam: BaseStatus, WheelCommand) so that this library
 // stays free of OpenCV; the loop converts:
 //   BaseHealth h{st.valid, st.link_ok, st.estop_active, st.remote_stop, st.motor_fault,
-//                st.w_meas_radps, st.force_n.x(), st.force_n.y()};
+//                st.watchdog_tripped, st.w_meas_radps, st.force_n.x(), st.force_n.y(),
+//                st.force_n.z()};
+//
+// Beyond the supervisor's rules: when its decision asks for a resync (after a cut, a watchdog
+// trip or a loop stall), the limiter restarts from the measured body twist (eq. 12's
+// least-squares inverse of the STATUS wheel speeds), so every start is a ramp from what the
+// wheels do. After following resumes from stopping or stopped, the translational request is
+// capped at the person's estimated ground speed (low-passed, 1 s) plus
+// safety.catchup_margin_mps for at least safety.resume_window_s and then until the request
+// first fits within the cap (caught up): no sprint to close a gap that opened during the stop.
 //   WheelCommand cmd{tc.w_radps, tc.enable, tc.estop, cfg.base.command_timeout_ms};
 #include <limits>
 
@@ -26,8 +35,9 @@ struct BaseHealth {
   bool estop_active = false;
   bool remote_stop = false;
   bool motor_fault = false;
-  WheelSpeeds w_meas_radps{};  // eq. 12 order
-  double force_x_n = 0.0;      // handle force, body frame
+  bool watchdog_tripped = false;  // the MCU's watchdog flag
+  WheelSpeeds w_meas_radps{};     // eq. 12 order
+  double force_x_n = 0.0;         // handle force, body frame
   double force_y_n = 0.0;
   double force_z_n = 0.0;
 };
@@ -37,9 +47,11 @@ struct ControlInputs {
   Pose2 est_phc{kNan, kNan, kNan};               // P_hc in the body frame
   BodyTwist phc_rate_body{kNan, kNan, kNan};     // d/dt est_phc in the body frame
   BodyTwist robot_twist_meas{kNan, kNan, kNan};  // when not finite: FK of base.w_meas_radps
-  bool left_seen = false;   // this tick had a (camera, tag) detection of the left leg
-  bool right_seen = false;  // ... of the right leg
-  bool operator_estop = false;
+  bool left_seen = false;       // this tick had a (camera, tag) detection of the left leg
+  bool right_seen = false;      // ... of the right leg
+  bool operator_estop = false;  // engaged while true
+  bool operator_reset = false;  // the e-stop reset (a rising edge counts once)
+  bool loop_stalled = false;    // this tick came later than the MCU's command timeout
   BaseHealth base;
 };
 
@@ -55,6 +67,14 @@ struct TickCommand {
   bool has_event = false;
   SafetyEvent event;         // this tick's safety transition when has_event
   double wheel_scale = 1.0;  // the saturation's factor (1 = none)
+  // This tick the limiter restarted from the measured motion (a watchdog trip, a loop stall,
+  // the end of a cut), from resync_body: a command step from the last one is not a commanded
+  // acceleration, the wheels were already at resync_body.
+  bool resynced = false;
+  BodyTwist resync_body{};
+  // The catch-up cap on |(vx, vy)| of the request this tick (m/s; infinite outside the
+  // resume window).
+  double speed_cap_mps = std::numeric_limits<double>::infinity();
 };
 
 class CommandPipeline {
@@ -75,6 +95,13 @@ class CommandPipeline {
   CommandLimiter limiter_;
   MecanumKinematics kinematics_;
   double max_wheel_radps_;
+  double period_s_;  // the loop's tick period, 1 / rate_hz
+  double resume_window_s_;
+  double catchup_margin_mps_;
+  bool catching_up_ = false;          // the catch-up cap is on
+  double catchup_min_until_s_ = 0.0;  // it stays on at least until then
+  double person_speed_lp_mps_ = 0.0;  // the person's estimated ground speed, low-passed
+  bool have_person_speed_ = false;
 };
 
 }  // namespace canefollow

@@ -43,6 +43,11 @@ struct TagBitmap {
 /// an id outside [0, number of codes).
 TagBitmap tag_bitmap(const std::string& family, int id);
 
+/// Whether Detector::detect looks at an image of this size with this quad decimation: at
+/// least kMinDecimatedImagePx (config.hpp) on each side after decimation. A smaller image
+/// has no detections (the library itself would read out of bounds on it).
+bool detector_accepts_size(int width_px, int height_px, double decimate);
+
 /// Number of codes (valid ids) in a family.
 int tag_family_size(const std::string& family);
 
@@ -59,8 +64,8 @@ class Detector {
   /// Detects the tags in an 8-bit single-channel image. Detections with more corrected bits
   /// than config.max_hamming or a decision margin below config.min_decision_margin are
   /// dropped. Corners are in the library's order, in OpenCV's pixel convention (see
-  /// kAprilTagPixelOffset). Throws
-  /// std::invalid_argument for an empty or non-CV_8UC1 image.
+  /// kAprilTagPixelOffset). An image too small for the decimation (detector_accepts_size)
+  /// has no detections. Throws std::invalid_argument for an empty or non-CV_8UC1 image.
   std::vector<TagDetection> detect(const cv::Mat& gray8, int camera_index);
 
   const std::string& family() const;

@@ -22,8 +22,13 @@ class SimulatedBoard {
   void receive(std::span<const std::uint8_t> bytes, std::uint64_t now_us) {
     core_.receive(bytes, now_us);
   }
-  /// Advances the plants to now_us, then runs one control tick of the core.
-  void step(std::uint64_t now_us);
+  /// Advances the plants to now_us, then runs one control tick of the core (none while
+  /// `core_running` is false: the microcontroller held in reset or booting).
+  void step(std::uint64_t now_us, bool core_running = true);
+  /// A reset of the microcontroller: the core re-created in its power-up state (commands,
+  /// watchdog, e-stop latch, integrators and pending bytes lost) and the motor currents
+  /// zeroed (the drivers lose their commands and let the wheels coast).
+  void power_cycle();
   std::size_t transmit(std::span<std::uint8_t> out) { return core_.transmit(out); }
 
   /// True wheel speed in eq. 12 order and sign (rad/s, + rolls forward): for the simulated

@@ -1,0 +1,1 @@
+{method: paper, rate_hz: 60.0, side: left}

@@ -1,0 +1,1 @@
+align_ticks_to_frames: true

@@ -1,0 +1,3 @@
+filter:
+  order: 2
+  cutoff_hz: 6.0
