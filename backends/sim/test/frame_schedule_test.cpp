@@ -80,18 +80,22 @@ double share_of_ticks_without_a_frame(const FrameTiming& timing) {
 }
 
 TEST(FrameSchedule, ACameraMissesATickOnlyWhenItsArrivalsSitOnATickBoundary) {
-  // A camera misses a tick only when its arrivals lie within the jitter of a tick boundary:
-  // for jitter +-j and period P, a fraction 2j / P of the phases, missing about every other
-  // tick there, so about j / P of all (camera, tick) pairs: 0.5 / 8.33 = 6 % at most, and
-  // less because a camera at the boundary misses fewer than half (measured 2.0 %).
+  // A camera runs at the tick period P; its arrivals sit at a fixed offset phi from the
+  // ticks (uniform over the 800 cameras), each moved by its own jitter, uniform in +-J. A
+  // frame is delivered at the first tick at or after its arrival, so when phi is within J of a
+  // boundary (a share 2J / P of the cameras, for 2J <= P) each frame independently falls after
+  // it with a probability p that runs from 0 to 1 across that window, and a tick gets no frame
+  // when the frame before it fell early and its own fell late: p (1 - p), 1/6 on average. The
+  // share of (camera, tick) pairs without a frame is then 2J / P / 6 = J / (3P).
+  // Sampling: over 800 cameras the share's standard deviation is sqrt((w / 30 - (w / 6)^2)
+  // / 800) for w = 2J / P, the spread of p (1 - p) across cameras (the ticks add little);
+  // the bounds are 3 of those. A jitter half or twice as large falls outside them.
+  // J = 0.5 ms: J / (3P) = 0.0200 (measured 0.01985), sd 0.0022.
   const double modelled = share_of_ticks_without_a_frame(FrameTiming{120.0, 0.020, 0.004, 0.0005});
-  EXPECT_GT(modelled, 0.005);
-  EXPECT_LT(modelled, 0.0005 * 120.0);
-  // The model before 2026-12 drew the whole +-4 ms per frame: every camera straddled ticks,
-  // and 16 % of the pairs had no frame (measured), the next tick bringing two.
-  const double per_frame = share_of_ticks_without_a_frame(FrameTiming{120.0, 0.020, 0.0, 0.004});
-  EXPECT_GT(per_frame, 0.12);
-  EXPECT_LT(per_frame, 0.20);
+  EXPECT_NEAR(modelled, 0.0005 * 120.0 / 3.0, 0.0065);
+  // J = 4 ms, 2J / P = 0.96: J / (3P) = 0.160 (measured 0.1629), sd 0.0030.
+  const double wide = share_of_ticks_without_a_frame(FrameTiming{120.0, 0.020, 0.0, 0.004});
+  EXPECT_NEAR(wide, 0.004 * 120.0 / 3.0, 0.009);
 }
 
 TEST(FrameSchedule, SameSeedSameSchedule) {

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "follower.hpp"
@@ -62,6 +63,7 @@ TEST(SimWorld, DefaultRobotSeesBothLegsMostOfTheTimeAtTheFollowingTarget) {
   std::vector<CameraFrame> frames;
   int ticks = 0;
   std::array<int, 2> seen{};
+  double sum_ex = 0.0, sum_ey = 0.0, worst_ex = 0.0, worst_ey = 0.0;
   for (int i = 1; i <= 9000; ++i) {  // 15 s in steps of 1/600 s, reads at 120 Hz
     w.step(1.0 / 600.0, testing::truth_follower(w, cfg));
     if (i % 5 != 0) continue;
@@ -77,14 +79,35 @@ TEST(SimWorld, DefaultRobotSeesBothLegsMostOfTheTimeAtTheFollowingTarget) {
     ++ticks;
     seen[0] += leg[0];
     seen[1] += leg[1];
+    const double ex = w.truth().body_pelvis.x - 0.35, ey = w.truth().body_pelvis.y - 0.45;
+    sum_ex += ex;
+    sum_ey += ey;
+    worst_ex = std::max(worst_ex, std::abs(ex));
+    worst_ey = std::max(worst_ey, std::abs(ey));
   }
-  // The paper's robot tracked its users with these cameras: each leg must be seen in a
-  // large share of reads (occlusion by the other calf and blur in swing take the rest).
-  EXPECT_GT(seen[0], ticks / 2);
-  EXPECT_GT(seen[1], ticks / 2);
-  // And the follower kept the person near the target.
-  EXPECT_NEAR(w.truth().body_pelvis.x, 0.35, 0.1);
-  EXPECT_NEAR(w.truth().body_pelvis.y, 0.45, 0.1);
+  // The robot walks on the person's right, so the right calf is the near one: nothing stands
+  // between it and the cameras, and only blur in swing takes it. The left calf is behind the
+  // right one for part of every stride. Measured shares of reads (this run; P1, P3, P6 x
+  // seeds 1-5): near 0.999 (0.969-0.999), far 0.872 (0.815-0.888). Bounds: near > 0.95; far
+  // in [0.75, 0.95], so cameras that saw through the near calf fail as well.
+  const double near = static_cast<double>(seen[1]) / ticks;
+  const double far = static_cast<double>(seen[0]) / ticks;
+  EXPECT_GT(near, 0.95);
+  EXPECT_GT(far, 0.75);
+  EXPECT_LT(far, 0.95);
+  // The follower commands v_person + k e (k = 4 /s) and asphalt delivers eta = 0.98 of it
+  // forward, so it settles where eta (v + k e) = v: e_x = v (1 - eta) / (eta k) = 1.0 x 0.02
+  // / 3.92 = 5.1 mm (the scenario walks at 1.0 m/s; measured mean 6.0 mm, 4.1-6.2 mm over the
+  // 15 runs). The slip noise (2 % of 1.0 m/s + 0.005 m/s rms, correlated over 0.1 s)
+  // averages over the 11 s to 0.025 x sqrt(0.2 / 11) = 0.0034 m/s, i.e. 0.9 mm of e_x: +-3 mm
+  // is 3.5 of those. Sideways
+  // the person's mean velocity is 0, so e_y averages 0 (measured -0.1 mm; noise 0.2 mm rms):
+  // +-1 mm. Worst over the window (the gait's sway and the noise): measured 2.0 cm in x and
+  // 3.3 mm in y (at most 2.0 cm and 4.6 mm over the 15 runs above); bounds 3 cm and 1 cm.
+  EXPECT_NEAR(sum_ex / ticks, 1.0 * 0.02 / (0.98 * 4.0), 0.003);
+  EXPECT_NEAR(sum_ey / ticks, 0.0, 0.001);
+  EXPECT_LT(worst_ex, 0.03);
+  EXPECT_LT(worst_ey, 0.01);
 }
 
 TEST(SimWorld, SameSeedSameWorldDifferentSeedDifferent) {

@@ -17,6 +17,7 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 // The gains these tests were worked out with, independent of the defaults (which are tuned in
 // the simulator): the integrator is capped at 0.3 m/s (i_limit), so the PID alone cannot carry
 // a walking speed and the steady error shows what each improved-method switch contributes.
+// The comparisons of the two methods use the defaults instead (defaults_for below).
 Config config_for(Method m) {
   Config cfg;
   cfg.method = m;
@@ -273,26 +274,50 @@ void report(const char* name, const TrialResult& r) {
 constexpr double kDurationS = 20.0;
 constexpr double kSteadyFromS = 10.0;
 
+// The two methods as configured by default (the same gains for both: pid_x's integrator may
+// carry 2 m/s), not the fixture above, whose 0.3 m/s integrator cap handicaps the paper's PID.
+Config defaults_for(Method m) {
+  Config cfg = default_config();
+  cfg.method = m;
+  return cfg;
+}
+
+// With the default gains the paper's PI carries a constant walking speed, so after 10 s both
+// methods are at zero error on a constant-velocity track (measured: straight 4.6e-6 mm against
+// 1.0e-7 mm, circle 0.088 mm against 8.5e-5 mm, the remains of the start transient); what the
+// improved method changes there is how fast it catches up after the person sets off from
+// standing at t = 0. So these two compare the mean error over the whole trial. Measured
+// (deterministic, no random input): straight 14.99 mm against 1.18 mm (12.7 x), circle
+// 14.49 mm against 0.99 mm (14.6 x); the bound, 8 x, leaves a margin of 1.6 and 1.8. The
+// harness has no command limiter: the improved method's start peaks at 3.15 m/s; with the
+// pipeline's 2 m/s speed cap the ratios measured 8.5 x and 10.7 x, still above the bound.
+constexpr double kWholeTrialFromS = 0.0;
+
 TEST(FollowingControllerClosedLoop, ImprovedBeatsPaperOnStraightWalk) {
   const TrialResult paper =
-      run_trial(config_for(Method::kPaper), straight_walk(), kDurationS, kSteadyFromS);
+      run_trial(defaults_for(Method::kPaper), straight_walk(), kDurationS, kWholeTrialFromS);
   const TrialResult improved =
-      run_trial(config_for(Method::kImproved), straight_walk(), kDurationS, kSteadyFromS);
+      run_trial(defaults_for(Method::kImproved), straight_walk(), kDurationS, kWholeTrialFromS);
   report("straight 1.2 m/s, paper", paper);
   report("straight 1.2 m/s, improved", improved);
   ASSERT_TRUE(paper.finite && improved.finite);
-  EXPECT_LT(improved.mean_pos_err_m, 0.5 * paper.mean_pos_err_m);
+  EXPECT_LT(improved.mean_pos_err_m, paper.mean_pos_err_m / 8.0);
+  // The reason for the whole-trial window: the paper's default PI has no steady error at
+  // constant speed (config.hpp); 0.01 mm is 1/1000 of the whole-trial error above.
+  EXPECT_LT(run_trial(defaults_for(Method::kPaper), straight_walk(), kDurationS, kSteadyFromS)
+                .mean_pos_err_m,
+            1e-5);
 }
 
 TEST(FollowingControllerClosedLoop, ImprovedBeatsPaperOnCircle) {
   const TrialResult paper =
-      run_trial(config_for(Method::kPaper), circle_walk(), kDurationS, kSteadyFromS);
+      run_trial(defaults_for(Method::kPaper), circle_walk(), kDurationS, kWholeTrialFromS);
   const TrialResult improved =
-      run_trial(config_for(Method::kImproved), circle_walk(), kDurationS, kSteadyFromS);
+      run_trial(defaults_for(Method::kImproved), circle_walk(), kDurationS, kWholeTrialFromS);
   report("circle r=5 m 1 m/s, paper", paper);
   report("circle r=5 m 1 m/s, improved", improved);
   ASSERT_TRUE(paper.finite && improved.finite);
-  EXPECT_LT(improved.mean_pos_err_m, 0.5 * paper.mean_pos_err_m);
+  EXPECT_LT(improved.mean_pos_err_m, paper.mean_pos_err_m / 8.0);
 }
 
 double steady_error(const PersonTrack& track, Switch ff, Switch lat, Switch turn) {
@@ -325,32 +350,84 @@ TEST(FollowingControllerClosedLoop, LatencyCompensationReducesTheErrorWhenSpeedV
   EXPECT_LT(steady_error(track, kOn, kOn, kOn), steady_error(track, kOn, kOff, kOn));
 }
 
-TEST(FollowingControllerClosedLoop, ReportEachSwitchAloneAndRemoved) {
-  struct Case {
-    const char* name;
-    Switch ff, lat, turn;
-  };
-  const Case cases[] = {
-      {"paper (all off)", Switch::kOff, Switch::kOff, Switch::kOff},
-      {"feedforward only", Switch::kOn, Switch::kOff, Switch::kOff},
-      {"latency only", Switch::kOff, Switch::kOn, Switch::kOff},
-      {"turn coupling only", Switch::kOff, Switch::kOff, Switch::kOn},
-      {"improved without feedforward", Switch::kOff, Switch::kOn, Switch::kOn},
-      {"improved without latency", Switch::kOn, Switch::kOff, Switch::kOn},
-      {"improved without turn coupling", Switch::kOn, Switch::kOn, Switch::kOff},
-      {"improved (all on)", Switch::kOn, Switch::kOn, Switch::kOn},
-  };
-  for (const auto& track :
-       {std::make_pair("straight", straight_walk()), std::make_pair("circle", circle_walk()),
-        std::make_pair("sinusoid", sinusoidal_walk())}) {
-    for (const Case& cs : cases) {
-      const TrialResult r =
-          run_trial(with_switches(cs.ff, cs.lat, cs.turn), track.second, kDurationS, kSteadyFromS);
-      char name[80];
-      std::snprintf(name, sizeof name, "%s: %s", track.first, cs.name);
-      report(name, r);
-    }
-  }
+// Each switch of the method table (README "The two methods") alone against the paper (all off)
+// and removed from the full improved controller, on the fixture's gains (config_for), whose
+// 0.3 m/s integrator cap makes the PID's steady error derivable: kp e + i_limit = v, so
+// e = (v - 0.3) / 3 for a body speed v the PID has to supply. The table's claims: feedforward
+// removes the lag of the PID alone; latency compensation predicts with the rate, so it has
+// nothing to act on where the relative pose is constant (constant-velocity tracks) and helps
+// where it changes; turn coupling acts only while turning (on tracks that do not turn wz is
+// exactly 0, so the error is identical to the last bit).
+// The runs are deterministic (no random input). A "reduces" bound is the measured ratio with a
+// margin of 1.3-2 (it fails if a switch loses about half its effect); a "nothing to act on"
+// bound is 2-4 times the largest measured difference, which is the tail of the start
+// transient the fixture's slow integrator (ki / kp = 1/6 /s) leaves in the 10-20 s window.
+struct SwitchErrors {
+  double paper, ff_alone, lat_alone, turn_alone;  // all off; one switch on
+  double improved, no_ff, no_lat, no_turn;        // all on; one switch off
+};
+
+SwitchErrors switch_errors(const PersonTrack& track) {
+  return {steady_error(track, kOff, kOff, kOff), steady_error(track, kOn, kOff, kOff),
+          steady_error(track, kOff, kOn, kOff),  steady_error(track, kOff, kOff, kOn),
+          steady_error(track, kOn, kOn, kOn),    steady_error(track, kOff, kOn, kOn),
+          steady_error(track, kOn, kOff, kOn),   steady_error(track, kOn, kOn, kOff)};
+}
+
+// Largest change a switch may make where it has nothing to act on: alone (measured <= 2.7e-6
+// m) and removed from the full controller (measured <= 5.8e-5 m, latency on the circle).
+constexpr double kNoEffectAloneM = 1e-5;
+constexpr double kNoEffectRemovedM = 1e-4;
+
+TEST(FollowingControllerClosedLoop, EachSwitchAloneAndRemovedOnStraightWalk) {
+  const SwitchErrors e = switch_errors(straight_walk());
+  // v = 1.2 m/s: e = (1.2 - 0.3) / 3 = 0.300 m (measured 0.300000).
+  EXPECT_NEAR(e.paper, 0.300, 1e-4);
+  // Feedforward carries the speed: measured 0.345 mm, 0.00115 of the PID alone.
+  EXPECT_LT(e.ff_alone, 0.002 * e.paper);
+  EXPECT_LT(e.improved, 0.002 * e.no_ff);  // measured 0.00116
+  // Constant relative pose, so the rate and the prediction are 0 (measured 5e-15, 3.1e-6 m).
+  EXPECT_NEAR(e.lat_alone, e.paper, kNoEffectAloneM);
+  EXPECT_NEAR(e.improved, e.no_lat, kNoEffectRemovedM);
+  // No turning.
+  EXPECT_DOUBLE_EQ(e.turn_alone, e.paper);
+  EXPECT_DOUBLE_EQ(e.improved, e.no_turn);
+}
+
+TEST(FollowingControllerClosedLoop, EachSwitchAloneAndRemovedOnCircle) {
+  const SwitchErrors e = switch_errors(circle_walk());
+  // At w = 0.2 rad/s about a centre 5 m left of the person, who is y* = 0.45 m left of the body
+  // origin, the body origin moves at vx = w (5 + y*) = 1.09 m/s: e = (1.09 - 0.3) / 3 =
+  // 0.2633 m (measured 0.26318).
+  EXPECT_NEAR(e.paper, 0.2633, 5e-4);
+  // Feedforward: measured 0.0120 alone, 0.00150 removed.
+  EXPECT_LT(e.ff_alone, 0.02 * e.paper);
+  EXPECT_LT(e.improved, 0.003 * e.no_ff);
+  // Constant relative pose in steady state (measured differences -2.7e-6 and 5.8e-5 m).
+  EXPECT_NEAR(e.lat_alone, e.paper, kNoEffectAloneM);
+  EXPECT_NEAR(e.improved, e.no_lat, kNoEffectRemovedM);
+  // Turn coupling supplies w y* = 0.09 m/s of vx, so the PID's error drops by
+  // 0.09 / 3 = 30 mm (measured 30.1 mm); removed from the full set: measured ratio 0.093.
+  EXPECT_NEAR(e.paper - e.turn_alone, 0.030, 5e-4);
+  EXPECT_LT(e.improved, 0.15 * e.no_turn);
+}
+
+TEST(FollowingControllerClosedLoop, EachSwitchAloneAndRemovedWhenSpeedVaries) {
+  const SwitchErrors e = switch_errors(sinusoidal_walk());
+  // The speed stays within 0.5-1.5 m/s, above the 0.3 m/s cap, so e > 0 throughout and its
+  // mean is set by the mean speed: (1.0 - 0.3) / 3 = 0.2333 m (measured 0.23326).
+  EXPECT_NEAR(e.paper, 0.2333, 2e-4);
+  // Feedforward: measured 0.0588 alone, 0.0528 removed.
+  EXPECT_LT(e.ff_alone, 0.1 * e.paper);
+  EXPECT_LT(e.improved, 0.1 * e.no_ff);
+  // Alone, the prediction only shifts the oscillation about that mean, which the integrator cap
+  // pins (measured difference 2.5e-6 m); with feedforward it lowers the error: measured
+  // 12.30 mm against 13.73 mm without, a ratio of 0.897.
+  EXPECT_NEAR(e.lat_alone, e.paper, kNoEffectAloneM);
+  EXPECT_LT(e.improved, 0.95 * e.no_lat);
+  // No turning.
+  EXPECT_DOUBLE_EQ(e.turn_alone, e.paper);
+  EXPECT_DOUBLE_EQ(e.improved, e.no_turn);
 }
 
 }  // namespace

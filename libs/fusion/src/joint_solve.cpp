@@ -14,14 +14,35 @@ bool CornerSet::add(const CornerObservation& c) {
 
 namespace {
 
-using Mat6 = Eigen::Matrix<double, 6, 6>;
-using Vec6 = Eigen::Matrix<double, 6, 1>;
-
 Mat3 skew(const Vec3& v) {
   Mat3 m;
   m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
   return m;
 }
+
+}  // namespace
+
+bool corner_residual(const CornerObservation& c, const Pose3& X_body_leg, Vec2& r,
+                     CornerJacobian* J) {
+  const Vec3 Rp = X_body_leg.linear() * c.p_leg_corner;
+  const Vec3 p_body = Rp + X_body_leg.translation();
+  const Vec3 p_cam = c.X_cam_body * p_body;
+  if (!(p_cam.z() > 1e-6)) return false;
+  const double inv_z = 1.0 / p_cam.z();
+  r = Vec2(p_cam.x() * inv_z - c.uv_normalized.x(), p_cam.y() * inv_z - c.uv_normalized.y());
+  if (J == nullptr) return true;
+  Eigen::Matrix<double, 2, 3> J_uv_pcam;
+  J_uv_pcam << inv_z, 0.0, -p_cam.x() * inv_z * inv_z, 0.0, inv_z, -p_cam.y() * inv_z * inv_z;
+  const Eigen::Matrix<double, 2, 3> J_uv_pbody = J_uv_pcam * c.X_cam_body.linear();
+  J->leftCols<3>() = -J_uv_pbody * skew(Rp);  // d p_body / d omega = -[R p]x
+  J->rightCols<3>() = J_uv_pbody;             // d p_body / d delta_t = I
+  return true;
+}
+
+namespace {
+
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 constexpr double kBehindPenalty = 1.0;  // residual of a corner behind a camera
 
@@ -31,25 +52,17 @@ double evaluate(const CornerSet& set, const Pose3& X_body_leg, Mat6* H, Vec6* g)
   double cost = 0.0;
   if (H != nullptr) H->setZero();
   if (g != nullptr) g->setZero();
+  const bool normal_equations = H != nullptr && g != nullptr;
   for (int i = 0; i < set.size; ++i) {
     const CornerObservation& c = set.corners[static_cast<std::size_t>(i)];
-    const Vec3 Rp = X_body_leg.linear() * c.p_leg_corner;
-    const Vec3 p_body = Rp + X_body_leg.translation();
-    const Vec3 p_cam = c.X_cam_body * p_body;
-    if (!(p_cam.z() > 1e-6)) {
+    Vec2 r;
+    CornerJacobian J;
+    if (!corner_residual(c, X_body_leg, r, normal_equations ? &J : nullptr)) {
       cost += 2.0 * kBehindPenalty * kBehindPenalty;
       continue;
     }
-    const double inv_z = 1.0 / p_cam.z();
-    const Vec2 r(p_cam.x() * inv_z - c.uv_normalized.x(), p_cam.y() * inv_z - c.uv_normalized.y());
     cost += r.squaredNorm();
-    if (H == nullptr || g == nullptr) continue;
-    Eigen::Matrix<double, 2, 3> J_uv_pcam;
-    J_uv_pcam << inv_z, 0.0, -p_cam.x() * inv_z * inv_z, 0.0, inv_z, -p_cam.y() * inv_z * inv_z;
-    const Eigen::Matrix<double, 2, 3> J_uv_pbody = J_uv_pcam * c.X_cam_body.linear();
-    Eigen::Matrix<double, 2, 6> J;
-    J.leftCols<3>() = -J_uv_pbody * skew(Rp);  // d p_body / d omega = -[R p]x
-    J.rightCols<3>() = J_uv_pbody;             // d p_body / d delta_t = I
+    if (!normal_equations) continue;
     *H += J.transpose() * J;
     *g += J.transpose() * r;
   }

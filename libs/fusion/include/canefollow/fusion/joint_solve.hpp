@@ -32,6 +32,18 @@ struct JointSolveResult {
   bool converged = false;
 };
 
+/// d r / d [omega, delta_t] of one corner: 2 residuals (normalised image units) by the step
+/// joint_solve_leg takes, omega (rad) and delta_t (m) in the body frame.
+using CornerJacobian = Eigen::Matrix<double, 2, 6>;
+
+/// The reprojection residual r of one corner at X_body_leg, in normalised image coordinates:
+/// (x / z, y / z) of X_cam_body * X_body_leg * p_leg_corner, minus uv_normalized; and, when J
+/// is given, its analytic Jacobian with respect to the step R <- exp(omega) R,
+/// t <- t + delta_t. False (r and J not written) when the corner is not in front of the camera
+/// (z <= 1e-6 m). What joint_solve_leg's normal equations are built from.
+bool corner_residual(const CornerObservation& c, const Pose3& X_body_leg, Vec2& r,
+                     CornerJacobian* J = nullptr);
+
 /// Minimises the sum of squared reprojection errors (normalised coordinates) of every corner
 /// through X_cam_body * X_body_leg * p_leg_corner over the 6 dof of X_body_leg, by
 /// Levenberg-Marquardt on SE(3) (left perturbation in the body frame, analytic Jacobian,
