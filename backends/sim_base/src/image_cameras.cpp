@@ -14,6 +14,9 @@ constexpr double kBackgroundDistanceM = 1.5;  // where the background's blur is 
 // Sensor noise of a small 640x480 global-shutter sensor at indoor/outdoor exposure: about
 // 2 grey levels rms (estimate from typical USB camera noise).
 constexpr double kImageNoiseSigma = 2.0;
+// The robot's default belief about its sensor's noise (which sets the detector's white-black
+// threshold) is this noise, so a default trial's detector is tuned to the frames it gets.
+static_assert(DetectorConfig{}.sensor_noise_grey == kImageNoiseSigma);
 }  // namespace
 
 ImageCameras::ImageCameras(const Config& cfg, const SimWorld& world, std::uint64_t seed)

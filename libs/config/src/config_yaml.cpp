@@ -955,6 +955,25 @@ Table<Config> make_root_table() {
                "detections with more corrected bits are dropped, bits"),
       CF_PARAM(detector.min_decision_margin, in_range(0, 255),
                "detections with a lower decision margin are dropped"),
+      CF_PARAM(detector.sensor_noise_grey, in_range(0, 30),
+               "the camera's sensor noise (rms); min_white_black_diff follows it: max(5, "
+               "round(7 x this)); 2 is the simulator's image-mode noise, grey levels"),
+      CF_PARAM(detector.min_white_black_diff, in_range(0, 255),
+               "apriltag qtp.min_white_black_diff: a tile whose neighbourhood's range is below "
+               "it is uniform (0: from detector.sensor_noise_grey), grey levels"),
+      CF_PARAM(detector.min_cluster_pixels, in_range(0, 10000),
+               "apriltag qtp.min_cluster_pixels: quads of fewer pixels are rejected"),
+      CF_PARAM(detector.max_nmaxima, in_range(4, 100),
+               "apriltag qtp.max_nmaxima: corner candidates considered per cluster"),
+      CF_PARAM(detector.critical_angle_deg, in_range(0, 80),
+               "apriltag qtp.critical_rad: quads with a corner angle this close to 0 or 180 "
+               "are rejected, deg"),
+      CF_PARAM(detector.max_line_fit_mse, in_range(0, 1000),
+               "apriltag qtp.max_line_fit_mse: quads whose edge fits are worse are rejected, "
+               "px^2"),
+      CF_PARAM(detector.deglitch, any_value(),
+               "apriltag qtp.deglitch: clean the thresholded image morphologically (for very "
+               "noisy images)"),
       CF_PARAM(attachment.l_t_m, in_range(0.001, 0.2), "eqs. 3-4 l_t: attachment size, m"),
       CF_PARAM(attachment.d_t_m, in_range(0.001, 0.2), "eqs. 3-4 d_t: attachment size, m"),
       CF_PARAM(person.calf_radius_m, in_range(0.01, 0.2),

@@ -100,6 +100,13 @@ void expect_same(const Config& a, const Config& b) {
   SAME(detector.sharpening);
   SAME(detector.max_hamming);
   SAME(detector.min_decision_margin);
+  SAME(detector.sensor_noise_grey);
+  SAME(detector.min_white_black_diff);
+  SAME(detector.min_cluster_pixels);
+  SAME(detector.max_nmaxima);
+  SAME(detector.critical_angle_deg);
+  SAME(detector.max_line_fit_mse);
+  SAME(detector.deglitch);
   SAME(attachment.l_t_m);
   SAME(attachment.d_t_m);
   SAME(person.calf_radius_m);
@@ -197,6 +204,13 @@ Config odd_config() {
   c.detector.sharpening = 0.1 / 3.0;
   c.detector.max_hamming = 2;
   c.detector.min_decision_margin = 100.0 / 3.0;
+  c.detector.sensor_noise_grey = 2.5 / 3.0;
+  c.detector.min_white_black_diff = 17;
+  c.detector.min_cluster_pixels = 23;
+  c.detector.max_nmaxima = 7;
+  c.detector.critical_angle_deg = 20.0 / 3.0;
+  c.detector.max_line_fit_mse = 40.0 / 7.0;
+  c.detector.deglitch = true;
   c.attachment.l_t_m = 0.07 / 3.0;
   c.attachment.d_t_m = 0.11 / 3.0;
   c.person.calf_radius_m = 0.13 / 3.0;

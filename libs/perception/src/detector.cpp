@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -117,6 +119,43 @@ void check_detector_config(const DetectorConfig& c) {
         fmt::format("detector.min_decision_margin = {} is out of range; allowed: [0, 255]",
                     c.min_decision_margin));
   }
+  if (!(c.sensor_noise_grey >= 0.0 && c.sensor_noise_grey <= 30.0)) {
+    throw std::invalid_argument(
+        fmt::format("detector.sensor_noise_grey = {} is out of range; allowed: [0, 30] grey levels",
+                    c.sensor_noise_grey));
+  }
+  if (c.min_white_black_diff < 0 || c.min_white_black_diff > 255) {
+    throw std::invalid_argument(
+        fmt::format("detector.min_white_black_diff = {} is out of range; allowed: 0..255",
+                    c.min_white_black_diff));
+  }
+  if (c.min_cluster_pixels < 0 || c.min_cluster_pixels > 10000) {
+    throw std::invalid_argument(
+        fmt::format("detector.min_cluster_pixels = {} is out of range; allowed: 0..10000",
+                    c.min_cluster_pixels));
+  }
+  if (c.max_nmaxima < 4 || c.max_nmaxima > 100) {
+    throw std::invalid_argument(
+        fmt::format("detector.max_nmaxima = {} is out of range; allowed: 4..100", c.max_nmaxima));
+  }
+  if (!(c.critical_angle_deg >= 0.0 && c.critical_angle_deg <= 80.0)) {
+    throw std::invalid_argument(
+        fmt::format("detector.critical_angle_deg = {} is out of range; allowed: [0, 80] deg",
+                    c.critical_angle_deg));
+  }
+  if (!(c.max_line_fit_mse >= 0.0 && c.max_line_fit_mse <= 1000.0)) {
+    throw std::invalid_argument(
+        fmt::format("detector.max_line_fit_mse = {} is out of range; allowed: [0, 1000] px^2",
+                    c.max_line_fit_mse));
+  }
+}
+
+int min_white_black_diff_for(const DetectorConfig& c) {
+  if (c.min_white_black_diff > 0) return c.min_white_black_diff;
+  const double from_noise = std::round(kWhiteBlackDiffPerNoiseGrey * c.sensor_noise_grey);
+  // sensor_noise_grey is checked to [0, 30], so the product fits an int; NaN gives the floor.
+  if (!(from_noise > kLibraryMinWhiteBlackDiff)) return kLibraryMinWhiteBlackDiff;
+  return static_cast<int>(std::min(from_noise, 255.0));
 }
 
 bool detector_accepts_size(int width_px, int height_px, double decimate) {
@@ -152,6 +191,10 @@ struct Detector::Impl {
   DetectorConfig config;
   FamilyPtr family;
   std::unique_ptr<apriltag_detector_t, DetectorDeleter> detector;
+  // libapriltag 3.3 blurs the image it segments in place, and at decimate 1 (no decimated
+  // copy) that image is the caller's: the library then gets this copy instead.
+  bool library_writes_input = false;
+  cv::Mat input_copy;
 };
 
 Detector::Detector(const std::string& family, const DetectorConfig& config)
@@ -169,6 +212,18 @@ Detector::Detector(const std::string& family, const DetectorConfig& config)
   td->nthreads = config.threads;
   td->refine_edges = config.refine_edges;
   td->decode_sharpening = config.sharpening;
+  td->qtp.min_white_black_diff = min_white_black_diff_for(config);
+  td->qtp.min_cluster_pixels = config.min_cluster_pixels;
+  td->qtp.max_nmaxima = config.max_nmaxima;
+  // The quad fit tests cos_critical_rad (apriltag_quad_thresh.c fit_quad); both are set.
+  const double critical_rad = deg_to_rad(config.critical_angle_deg);
+  td->qtp.critical_rad = static_cast<float>(critical_rad);
+  td->qtp.cos_critical_rad = static_cast<float>(std::cos(critical_rad));
+  td->qtp.max_line_fit_mse = static_cast<float>(config.max_line_fit_mse);
+  td->qtp.deglitch = config.deglitch ? 1 : 0;
+  // apriltag_detector_detect: the quad image is the input itself unless quad_decimate > 1,
+  // and a non-zero quad_sigma filters the quad image in place.
+  impl_->library_writes_input = !(td->quad_decimate > 1.0f) && td->quad_sigma != 0.0f;
 }
 
 Detector::~Detector() = default;
@@ -191,9 +246,16 @@ std::vector<TagDetection> Detector::detect(const cv::Mat& gray8, int camera_inde
   }
   // The library reads out of bounds on an image too small after its decimation.
   if (!detector_accepts_size(gray8.cols, gray8.rows, impl_->config.decimate)) return {};
-  // The library reads the pixels in place (stride = row step); it does not write them.
-  image_u8_t im{gray8.cols, gray8.rows, static_cast<int32_t>(gray8.step[0]),
-                const_cast<uint8_t*>(gray8.ptr<uint8_t>(0))};
+  // The library reads the pixels in place (stride = row step). It writes them only when it
+  // would blur them: then it gets a copy (copyTo allocates it again only when the frame's size
+  // changes).
+  const cv::Mat* input = &gray8;
+  if (impl_->library_writes_input) {
+    gray8.copyTo(impl_->input_copy);
+    input = &impl_->input_copy;
+  }
+  image_u8_t im{input->cols, input->rows, static_cast<int32_t>(input->step[0]),
+                const_cast<uint8_t*>(input->ptr<uint8_t>(0))};
   std::unique_ptr<zarray_t, DetectionsDeleter> found(
       apriltag_detector_detect(impl_->detector.get(), &im));
   std::vector<TagDetection> out;

@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "canefollow/config/config_yaml.hpp"
 #include "canefollow/perception/pose.hpp"
 
 namespace canefollow {
@@ -73,13 +74,16 @@ DetectorConfig photo_config() {
   c.refine_edges = false;
   c.min_decision_margin = 0.0;  // the library's test keeps every decoded tag
   c.max_hamming = 2;            // the library's default for tag36h11
+  // The library's test's threshold (not the one derived from the default sensor noise).
+  c.min_white_black_diff = kLibraryMinWhiteBlackDiff;
   return c;
 }
 
-TEST(DetectorPhotos, FindsEveryExpectedTagAndNothingElseWithin0p2Px) {
+// The photographs' tags with `config`: every expected tag found within 0.2 px, nothing else.
+void expect_every_photo_tag(const DetectorConfig& config) {
   const auto stems = photo_stems();
   ASSERT_EQ(stems.size(), 3u) << "photos missing under " << kPhotoDir;
-  Detector detector("tag36h11", photo_config());
+  Detector detector("tag36h11", config);
   int total = 0;
   double worst = 0.0;
   for (const std::string& stem : stems) {
@@ -111,8 +115,86 @@ TEST(DetectorPhotos, FindsEveryExpectedTagAndNothingElseWithin0p2Px) {
     }
   }
   EXPECT_EQ(total, 12 + 25 + 10);  // README: 12, 25 and 10 tags
-  RecordProperty("max_corner_error_px", std::to_string(worst));
-  std::printf("photos: %d tags matched, max corner error %.2e px\n", total, worst);
+  ::testing::Test::RecordProperty("max_corner_error_px", std::to_string(worst));
+  std::printf("photos at min_white_black_diff %d: %d tags matched, max corner error %.2e px\n",
+              min_white_black_diff_for(config), total, worst);
+}
+
+TEST(DetectorPhotos, FindsEveryExpectedTagAndNothingElseWithin0p2Px) {
+  expect_every_photo_tag(photo_config());
+}
+
+// The threshold derived from the robot's default sensor noise (2 grey levels: 14) and from
+// noisier sensors (3 and 4 grey levels: 21 and 28) loses none of the 47 tags: their contrast
+// in the photographs is far above it.
+TEST(DetectorPhotos, NoiseDerivedThresholdsStillFindEveryExpectedTag) {
+  for (const double sensor_noise_grey : {DetectorConfig{}.sensor_noise_grey, 3.0, 4.0}) {
+    DetectorConfig c = photo_config();
+    c.min_white_black_diff = 0;  // follow the noise
+    c.sensor_noise_grey = sensor_noise_grey;
+    SCOPED_TRACE("sensor_noise_grey " + std::to_string(sensor_noise_grey));
+    expect_every_photo_tag(c);
+  }
+}
+
+TEST(Detector, WhiteBlackThresholdFollowsTheSensorNoiseUnlessSet) {
+  DetectorConfig c;
+  EXPECT_EQ(c.sensor_noise_grey, 2.0);         // the simulator's image-mode noise
+  EXPECT_EQ(min_white_black_diff_for(c), 14);  // round(7 x 2)
+  // No noise, and 0.7 x 7 = 4.9, give the library's 5 (the floor).
+  c.sensor_noise_grey = 0.0;
+  EXPECT_EQ(min_white_black_diff_for(c), kLibraryMinWhiteBlackDiff);
+  c.sensor_noise_grey = 0.7;
+  EXPECT_EQ(min_white_black_diff_for(c), 5);
+  c.sensor_noise_grey = 2.9;  // 20.3
+  EXPECT_EQ(min_white_black_diff_for(c), 20);
+  c.min_white_black_diff = 9;  // an explicit value wins over the noise
+  EXPECT_EQ(min_white_black_diff_for(c), 9);
+  c = DetectorConfig{};
+  c.sensor_noise_grey = 31.0;
+  EXPECT_THROW(check_detector_config(c), std::invalid_argument);
+  c = DetectorConfig{};
+  c.min_white_black_diff = 256;
+  EXPECT_THROW(check_detector_config(c), std::invalid_argument);
+  c = DetectorConfig{};
+  c.max_nmaxima = 3;  // a quad needs 4 corner candidates
+  EXPECT_THROW(check_detector_config(c), std::invalid_argument);
+}
+
+// libapriltag 3.3 blurs the image it segments in place (quad_sigma), and at decimate 1 that
+// image is the caller's: without the Detector's copy, blur_sigma 0.8 changes 414,482 of the
+// 425,867 pixels of this photograph (297,934 of 307,200 of a rendered frame), and a second
+// call sees the twice-blurred frame (7 tags instead of 8). The frame must come back unchanged,
+// and the copy must
+// not change what is detected (a second call on the reused buffer, and a call on a clone, give
+// the same detections). At decimate 1.5 the library blurs its decimated copy; checked too.
+TEST(Detector, BlurNeverWritesTheCallersFrame) {
+  const cv::Mat photo =
+      cv::imread(kPhotoDir + "/34139872896_defdb2f8d9_c.jpg", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(photo.empty());
+  for (const double decimate : {1.0, 1.5}) {
+    SCOPED_TRACE("decimate " + std::to_string(decimate));
+    DetectorConfig c = photo_config();
+    c.decimate = decimate;
+    c.blur_sigma = 0.8;
+    Detector detector("tag36h11", c);
+    cv::Mat frame = photo.clone();
+    const std::vector<TagDetection> first = detector.detect(frame, 0);
+    EXPECT_EQ(cv::countNonZero(frame != photo), 0) << "pixels of the caller's frame written";
+    EXPECT_FALSE(first.empty());
+    const std::vector<TagDetection> second = detector.detect(frame, 0);
+    EXPECT_EQ(cv::countNonZero(frame != photo), 0);
+    Detector fresh("tag36h11", c);
+    const std::vector<TagDetection> on_clone = fresh.detect(photo.clone(), 0);
+    ASSERT_EQ(second.size(), first.size());
+    ASSERT_EQ(on_clone.size(), first.size());
+    for (size_t i = 0; i < first.size(); ++i) {
+      EXPECT_EQ(second[i].tag_id, first[i].tag_id);
+      EXPECT_EQ(on_clone[i].tag_id, first[i].tag_id);
+      EXPECT_EQ(max_corner_distance(second[i].corners_px, first[i].corners_px), 0.0);
+      EXPECT_EQ(max_corner_distance(on_clone[i].corners_px, first[i].corners_px), 0.0);
+    }
+  }
 }
 
 TEST(DetectorPhotos, CornerOrderGivesPosesThatFaceTheCamera) {
@@ -223,6 +305,37 @@ TEST(Detector, RejectsOutOfRangeConfigNamingTheField) {
   c = DetectorConfig{};
   c.threads = 0;
   EXPECT_THROW(Detector("tag36h11", c), std::invalid_argument);
+}
+
+// The parameter table's range of every numeric detector.* key is one the Detector accepts
+// (check_detector_config): a file the validator passes is never refused by the detector.
+// Each key at both ends, the others at their defaults, runs on a photo.
+TEST(Detector, AcceptsEveryDetectorKeyAtBothEndsOfTheTablesRange) {
+  const cv::Mat photo =
+      cv::imread(kPhotoDir + "/34139872896_defdb2f8d9_c.jpg", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(photo.empty());
+  int checked = 0;
+  for (const NumericKeyLimits& k : numeric_key_limits(default_config())) {
+    if (k.key.rfind("detector.", 0) != 0) continue;
+    for (const double v : {k.min, k.max}) {
+      Config c = default_config();
+      k.set(c, v);
+      SCOPED_TRACE(k.key + " = " + std::to_string(v));
+      EXPECT_NO_THROW(check_detector_config(c.detector));
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 2 * 12);  // the 12 numeric detector keys
+  // Every quad-threshold key at its upper bound at once still runs.
+  DetectorConfig c;
+  c.min_white_black_diff = 255;
+  c.min_cluster_pixels = 10000;
+  c.max_nmaxima = 100;
+  c.critical_angle_deg = 80.0;
+  c.max_line_fit_mse = 1000.0;
+  c.deglitch = true;
+  Detector d("tag36h11", c);
+  EXPECT_NO_THROW(d.detect(photo, 0));
 }
 
 TEST(TagBitmap, Tag36h11HasWhiteBorderBlackRingAndData) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 
 #include "canefollow/perception/detector.hpp"
 #include "canefollow/perception/pose.hpp"
@@ -168,6 +169,66 @@ TEST(Renderer, ATagIsBlurredByItsOwnMotionAndNotByTheBackgrounds) {
   const std::array<double, 2> e2 = gradient_energy(still, camera_moving);
   EXPECT_NEAR(e2[0], e0[0], 0.02 * e0[0]);
   EXPECT_NEAR(e2[1], e0[1], 0.02 * e0[1]);
+}
+
+// The robot's white-black threshold, derived from the simulator's sensor noise (2 grey
+// levels: 14, detector.sensor_noise_grey), against the library's 5 on rendered frames: eight
+// tags at 0.35-0.7 m, turned up to 55 deg, on the default clutter, through the distorted
+// lens, two calves in front, at decimate 1.5 (the robot's) and 1, three seeds. The same tags
+// are found, their corners within 0.1 px (measured: identical, 0 px), so the faster threshold
+// changes no detection the image mode makes.
+TEST(Renderer, NoiseDerivedThresholdFindsTheSameTagsAsTheLibraryDefault) {
+  const CameraConfig cam = distorted_camera();
+  const Renderer renderer(cam);
+  std::vector<RenderTag> tags;
+  for (int i = 0; i < 8; ++i) {
+    const double z_m = 0.35 + 0.05 * i;
+    const double x_m = (i % 4 - 1.5) * 0.3 * z_m;
+    const double y_m = (i < 4 ? -0.2 : 0.2) * z_m;
+    tags.push_back(tag_at(Vec3(x_m, y_m, z_m), (i % 3 - 1) * 55.0 * M_PI / 180.0, i));
+  }
+  std::vector<RenderCylinder> calves(2);
+  calves[0].p_world_a = Vec3(-0.16, -0.5, 0.3);
+  calves[0].p_world_b = Vec3(-0.16, 0.5, 0.3);
+  calves[0].radius_m = 0.02;
+  calves[1].p_world_a = Vec3(0.02, -0.5, 0.3);
+  calves[1].p_world_b = Vec3(0.02, 0.5, 0.3);
+  calves[1].radius_m = 0.015;
+  const RenderSettings settings;  // noise 2 grey levels
+  ASSERT_EQ(settings.noise_sigma, DetectorConfig{}.sensor_noise_grey);
+  int compared = 0;
+  double worst_px = 0.0;
+  for (const double decimate : {1.5, 1.0}) {
+    DetectorConfig library;
+    library.decimate = decimate;
+    library.min_white_black_diff = kLibraryMinWhiteBlackDiff;
+    DetectorConfig derived;
+    derived.decimate = decimate;
+    ASSERT_EQ(min_white_black_diff_for(derived), 14);
+    Detector library_detector("tag36h11", library);
+    Detector derived_detector("tag36h11", derived);
+    for (unsigned seed : {1u, 2u, 3u}) {
+      SCOPED_TRACE("decimate " + std::to_string(decimate) + ", seed " + std::to_string(seed));
+      std::mt19937 rng(seed);
+      const cv::Mat img = renderer.render(Pose3::Identity(), tags, calves, settings, rng);
+      const std::vector<TagDetection> want = library_detector.detect(img, 0);
+      const std::vector<TagDetection> got = derived_detector.detect(img, 0);
+      // Measured: 3 tags at decimate 1.5 and 5 at 1 (the others cut by a calf or too small).
+      EXPECT_GE(want.size(), 3u);
+      ASSERT_EQ(got.size(), want.size());
+      for (const TagDetection& w : want) {
+        const auto same = std::find_if(got.begin(), got.end(),
+                                       [&](const TagDetection& g) { return g.tag_id == w.tag_id; });
+        ASSERT_NE(same, got.end()) << "tag " << w.tag_id << " lost";
+        const double error_px = max_corner_error(same->corners_px, w.corners_px);
+        EXPECT_LT(error_px, 0.1) << "tag " << w.tag_id;
+        worst_px = std::max(worst_px, error_px);
+        ++compared;
+      }
+    }
+  }
+  std::printf("threshold 14 vs 5: %d detections compared, corners within %.3g px\n", compared,
+              worst_px);
 }
 
 TEST(Renderer, UnknownFamilyIsRejected) {

@@ -60,6 +60,19 @@ struct DetectorConfig {
   double sharpening = 0.25;  // apriltag decode_sharpening
   int max_hamming = 1;       // detections with more corrected bits are dropped
   double min_decision_margin = 20.0;
+  // The camera's sensor noise, rms grey levels. The segmentation's white-black threshold
+  // follows it (min_white_black_diff_for in detector.hpp): flat regions whose local range is
+  // only noise are then marked uniform instead of breaking into clusters. 2 is the
+  // simulator's image-mode noise (kImageNoiseSigma, backends/sim_base/src/image_cameras.cpp).
+  double sensor_noise_grey = 2.0;
+  // apriltag qtp.min_white_black_diff, grey levels; 0 follows sensor_noise_grey.
+  int min_white_black_diff = 0;
+  // The other quad-threshold parameters (apriltag qtp), the library's defaults.
+  int min_cluster_pixels = 5;        // reject quads of fewer pixels
+  int max_nmaxima = 10;              // corner candidates considered per cluster
+  double critical_angle_deg = 10.0;  // reject quads with corners this close to 0 or 180 deg
+  double max_line_fit_mse = 10.0;    // reject quads whose edge fits exceed this, px^2
+  bool deglitch = false;             // morphologically clean the thresholded image
 };
 
 /// One side of an image of `px` pixels after the AprilTag library's quad decimation by

@@ -51,6 +51,23 @@ bool detector_accepts_size(int width_px, int height_px, double decimate);
 /// Number of codes (valid ids) in a family.
 int tag_family_size(const std::string& family);
 
+/// The library's own min_white_black_diff (apriltag_detector_create), grey levels: the floor
+/// of the noise-derived threshold.
+inline constexpr int kLibraryMinWhiteBlackDiff = 5;
+
+/// The white-black threshold per grey level of sensor noise (rms). The library marks a 4x4
+/// tile uniform when the range (max - min) of the 12x12 pixels around it (the tile and its
+/// neighbours) is below the threshold. The range of 144 independent Gaussian samples is 5.2
+/// sigma at its median, 6.8 sigma at 99 % and 7.5 at 99.9 % (200,000 draws), so at 7 sigma
+/// nearly every flat, noisy region is uniform rather than broken into clusters. A tag's own
+/// contrast (the renderer's 30 vs 225 grey, a printed tag's 100 or more) stays far above it.
+inline constexpr double kWhiteBlackDiffPerNoiseGrey = 7.0;
+
+/// The qtp.min_white_black_diff the detector uses: config.min_white_black_diff when set
+/// (> 0), otherwise max(kLibraryMinWhiteBlackDiff, round(kWhiteBlackDiffPerNoiseGrey x
+/// config.sensor_noise_grey)).
+int min_white_black_diff_for(const DetectorConfig& config);
+
 class Detector {
  public:
   /// Throws std::invalid_argument for an unknown family or an invalid config.
@@ -66,6 +83,9 @@ class Detector {
   /// dropped. Corners are in the library's order, in OpenCV's pixel convention (see
   /// kAprilTagPixelOffset). An image too small for the decimation (detector_accepts_size)
   /// has no detections. Throws std::invalid_argument for an empty or non-CV_8UC1 image.
+  /// `gray8` is never written: when the library would blur its input in place (blur_sigma
+  /// != 0 at decimate 1) it gets a copy in a buffer the Detector keeps, allocated on the
+  /// first such frame (and again only when the frame's size changes).
   std::vector<TagDetection> detect(const cv::Mat& gray8, int camera_index);
 
   const std::string& family() const;
