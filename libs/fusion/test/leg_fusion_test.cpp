@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -418,10 +419,70 @@ TEST(LegFusionOcclusion, KalmanBridgesA200MsOcclusionAtOneMetrePerSecondBetterTh
   EXPECT_LT(improved_m, 0.2 * paper_m);
   // The default coasting (fusion.kf.coast_tau_s 0.06 s) assumes an unseen foot is about to
   // land, so it is worse on this constant-velocity leg (measured 48.8 mm) but still better
-  // than the rule table; a walking trial shows what it buys (docs/improved-method.md).
+  // than the rule table; the next test shows what it buys, a foot that lands while unseen.
   const double coasting_m = occlusion_error_m(Method::kImproved, 0.06);
   EXPECT_GT(coasting_m, improved_m);
   EXPECT_LT(coasting_m, paper_m);
+}
+
+// The case the default coasting is for: a swinging foot that lands while occluded. The user
+// walks at about 1 m/s (P1: 1.02 m/s) beside a standing robot; the left foot swings at twice
+// that, 2 m/s, x = 0.20 + 2 t, until it lands at t = 0.25 s (50 ms into the occlusion, 58 ms
+// after the last fix) at x = 0.70 m, 0.25 m ahead of the standing right foot, and stands
+// there. Occluded for t in [0.2, 0.4) as above; the method's defaults (coast_tau_s 0.06 s).
+struct LandingFootErrors {
+  double mean_m = 0.0;  // over the 24 occluded frames
+  double end_m = 0.0;   // at the last occluded frame, t = 47/120 s
+};
+LandingFootErrors landing_foot_errors(Method m) {
+  const Config cfg = config_for(m);
+  LegFusion fusion(cfg);
+  const double dt = 1.0 / 120.0;
+  const LegPose right{Vec3(0.45, 0.35, 0.30), 0.0, 0.0};
+  LandingFootErrors e;
+  int n = 0;
+  for (int i = 0; i < 54; ++i) {
+    const double t = i * dt;
+    const LegPose left{Vec3(0.20 + 2.0 * std::min(t, 0.25), 0.55, 0.30), 0.0, 0.0};
+    const bool occluded = i >= 24 && i < 48;
+    const FusionOutput& out = fusion.update(t, render(cfg, left, right, 0.0, nullptr, !occluded));
+    EXPECT_EQ(out.leg(Leg::kRight).source, LegSource::kDetected) << t;
+    if (!occluded) {
+      EXPECT_EQ(out.leg(Leg::kLeft).source, LegSource::kDetected) << t;
+    } else {
+      e.end_m = position_error_m(out.leg(Leg::kLeft).z, left);
+      e.mean_m += e.end_m;
+      ++n;
+    }
+  }
+  e.mean_m /= n;
+  return e;
+}
+
+TEST(LegFusionOcclusion, KalmanCoastingBridgesAFootThatLandsDuringTheOcclusion) {
+  const LandingFootErrors paper = landing_foot_errors(Method::kPaper);
+  const LandingFootErrors kalman = landing_foot_errors(Method::kImproved);
+  std::printf(
+      "foot landing in a 200 ms occlusion: rule table mean %.1f mm, end %.1f mm; Kalman mean "
+      "%.1f mm, end %.1f mm\n",
+      1e3 * paper.mean_m, 1e3 * paper.end_m, 1e3 * kalman.mean_m, 1e3 * kalman.end_m);
+  // Kalman, last fix at t_f = 23/120 s, x_f = 0.5833 m, v = 2 m/s: constant velocity for 1/60 s,
+  // then the velocity decays with tau = 0.06 s, so at t_f + s the predicted displacement is
+  // v (1/60 + tau (1 - e^-(s - 1/60)/tau)). At the end, s = 0.2 s: 2 (0.01667 + 0.06 (1 -
+  // e^-3.056)) = 2 (0.01667 + 0.05717) = 0.1477 m, to x = 0.7310 m against the landed 0.70 m:
+  // 31.0 mm ahead. Frame by frame the same formula gives 0-31 mm, a mean of 15.3 mm. The
+  // margin, 3 mm, covers the filter's velocity estimate after 24 noise-free fixes and the pose
+  // solver's rounding. Constant velocity (no decay) would end 0.283 m ahead.
+  EXPECT_NEAR(kalman.end_m, 0.0310, 0.003);
+  EXPECT_NEAR(kalman.mean_m, 0.0153, 0.003);
+  // Rule table: frames 24-30 extrapolate exactly (the foot lands at frame 30), 31-34 overshoot
+  // by 17-67 mm, from frame 35 or 36 (dT1 >= 100 ms) the foot stands beside the right leg at
+  // x = 0.45 m, 0.25 m behind the landed foot: a mean of 0.135-0.142 m, 0.25 m at the end.
+  EXPECT_NEAR(paper.end_m, 0.25, 0.002);
+  EXPECT_NEAR(paper.mean_m, 0.139, 0.005);
+  // The Kalman's error is a fifth of the rule table's or less, on the mean and at the end.
+  EXPECT_LT(kalman.mean_m, 0.2 * paper.mean_m);
+  EXPECT_LT(kalman.end_m, 0.2 * paper.end_m);
 }
 
 // A planted foot seen from a robot driving forward at 1 m/s: in the body frame the foot moves
