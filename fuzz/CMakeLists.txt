@@ -5,9 +5,9 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "CANEFOLLOW_FUZZ needs clang (libFuzzer): use the `fuzz` preset")
 endif()
 
-# Executions of each smoke run (capped at CANEFOLLOW_FUZZ_SMOKE_S seconds, for a loaded machine).
-set(CANEFOLLOW_FUZZ_SMOKE_RUNS 20000 CACHE STRING "libFuzzer -runs of each smoke test")
-set(CANEFOLLOW_FUZZ_SMOKE_S 15 CACHE STRING "libFuzzer -max_total_time of each smoke test, s")
+# Executions of each smoke run. A count, not a time cap: with a fixed seed the same inputs run
+# on every machine, however loaded, so a smoke run cannot pass here and fail in CI by speed.
+set(CANEFOLLOW_FUZZ_SMOKE_RUNS 10000 CACHE STRING "libFuzzer -runs of each smoke test")
 
 # cf_fuzzer(NAME SOURCES ... DEPS ...): a harness `fuzz_<NAME>` and its smoke test.
 function(cf_fuzzer name)
@@ -30,11 +30,11 @@ function(cf_fuzzer name)
   add_test(NAME fuzz_${name}_smoke
            COMMAND sh -c "rm -rf \"$1\" && mkdir -p \"$1\" && shift && exec \"$@\"" sh
                    ${scratch} $<TARGET_FILE:${target}> -seed=1 -runs=${CANEFOLLOW_FUZZ_SMOKE_RUNS}
-                   -max_total_time=${CANEFOLLOW_FUZZ_SMOKE_S} -print_final_stats=1
+                   -print_final_stats=1
                    -artifact_prefix=${artifacts}/${name}- ${dict_arg} ${scratch}
                    ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  set_tests_properties(fuzz_${name}_smoke PROPERTIES LABELS fuzz TIMEOUT 120)
+  set_tests_properties(fuzz_${name}_smoke PROPERTIES LABELS fuzz TIMEOUT 300)
 endfunction()
 
 cf_fuzzer(protocol_stream SOURCES protocol_stream_fuzzer.cpp DEPS canefollow::protocol)

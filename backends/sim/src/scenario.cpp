@@ -26,6 +26,8 @@ class MapReader {
  public:
   MapReader(const YAML::Node& node, std::string path, const std::string& source)
       : node_(node), path_(std::move(path)), source_(source) {
+    // A missing key reads as an invalid node, whose type yaml-cpp throws for: name it here.
+    if (!node_.IsDefined()) fail(path_.empty() ? "(top level)" : path_, "missing (a map)");
     if (!node_.IsMap()) fail(path_.empty() ? "(top level)" : path_, "must be a map");
   }
 
@@ -159,6 +161,7 @@ class MapReader {
 
 YAML::Node sequence(const MapReader& r, const char* key) {
   const YAML::Node n = r.node(key);
+  if (!n.IsDefined()) r.fail(r.key_path(key), "missing (a list)");
   if (!n.IsSequence()) r.fail(r.key_path(key), "must be a list");
   return n;
 }

@@ -76,6 +76,25 @@ TEST(Scenario, KeyThatIsNotANameIsAnErrorNamingWhere) {
   EXPECT_THROW(scenario_from_yaml_string("[a]: 1\n", "t.yaml"), ScenarioError);
 }
 
+// A section or list that is missing reads as an invalid yaml-cpp node, whose type yaml-cpp
+// throws YAML::InvalidNode for (found by the scenario fuzzer: exit 1 with "invalid node"):
+// both are a ScenarioError naming the key.
+TEST(Scenario, MissingSectionOrListIsAnErrorNamingIt) {
+  try {
+    scenario_from_yaml_string("kind: bench-tag\nbench_tag:\n  tag_id: 0\n", "t.yaml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("bench_tag.motions"));
+    EXPECT_THAT(e.what(), HasSubstr("missing (a list)"));
+  }
+  try {
+    scenario_from_yaml_string("kind: bench-tag\n", "t.yaml");
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("bench_tag"));
+  }
+}
+
 TEST(Scenario, BadValueIsAnErrorNamingKeyValueAndRange) {
   try {
     scenario_from_yaml_string("path:\n  - {type: arc, radius_m: -2, angle_deg: 90}\n", "t.yaml");
