@@ -55,9 +55,10 @@ function(cf_library name)
   target_link_libraries(cf_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
 endfunction()
 
-# cf_test(NAME SOURCES ... DEPS ...): a GoogleTest program registered with CTest.
+# cf_test(NAME SOURCES ... DEPS ... [LABELS ...] [RESOURCE_LOCK ...]): a GoogleTest program
+# registered with CTest; tests sharing a RESOURCE_LOCK never run at the same time.
 function(cf_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS;RESOURCE_LOCK" ${ARGN})
   if(CANEFOLLOW_FUZZ)
     return()  # the fuzz build has only the harnesses' smoke tests
   endif()
@@ -67,7 +68,8 @@ function(cf_test name)
   target_compile_definitions(${name} PRIVATE
     CANEFOLLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CANEFOLLOW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}"
+                       RESOURCE_LOCK "${ARG_RESOURCE_LOCK}")
 endfunction()
 
 if(CANEFOLLOW_FUZZ)

@@ -47,7 +47,9 @@ target_compile_definitions(apps_unit_test PRIVATE CANEFOLLOW_TEST_TMP="${CANEFOL
 cf_test(apps_image_test SOURCES test/image_mode_test.cpp DEPS cf_app LABELS slow)
 target_compile_definitions(apps_image_test PRIVATE CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
 # The simulated trial with its wheels driven over the serial link by canefollow-mcu (real time).
-cf_test(apps_serial_trial_test SOURCES test/serial_trial_test.cpp DEPS cf_app LABELS e2e)
+# RESOURCE_LOCK pty: see apps/canefollow-mcu/CMakeLists.txt.
+cf_test(apps_serial_trial_test SOURCES test/serial_trial_test.cpp DEPS cf_app LABELS e2e
+        RESOURCE_LOCK pty)
 target_compile_definitions(apps_serial_trial_test PRIVATE CANEFOLLOW_BIN="$<TARGET_FILE:canefollow>"
   CANEFOLLOW_MCU_BIN="$<TARGET_FILE:canefollow-mcu>" CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
 add_dependencies(apps_serial_trial_test canefollow canefollow-mcu)
