@@ -30,7 +30,7 @@ if(CANEFOLLOW_FUZZ)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
@@ -44,15 +44,25 @@ endif()
 
 enable_testing()
 include(GoogleTest)
+include(GNUInstallDirs)
 
 # cf_library(NAME SOURCES ... DEPS ...): a library of the project, headers under include/.
 function(cf_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(cf_${name} ${ARG_SOURCES})
   add_library(canefollow::${name} ALIAS cf_${name})
-  target_include_directories(cf_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_include_directories(cf_${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(cf_${name} PRIVATE ${CANEFOLLOW_WARNINGS})
   target_link_libraries(cf_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  # Installed as canefollow::NAME of the exported package (packaging/CMakeLists.txt,
+  # docs/install.md): libcanefollow_NAME.a and the headers of include/canefollow/.
+  set_target_properties(cf_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME canefollow_${name})
+  install(TARGETS cf_${name} EXPORT canefollowTargets COMPONENT dev
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
+  endif()
 endfunction()
 
 # cf_test(NAME SOURCES ... DEPS ... [LABELS ...] [RESOURCE_LOCK ...]): a GoogleTest program
@@ -68,14 +78,24 @@ function(cf_test name)
   target_compile_definitions(${name} PRIVATE
     CANEFOLLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CANEFOLLOW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}"
-                       RESOURCE_LOCK "${ARG_RESOURCE_LOCK}")
+  # Only the properties given: an empty value would shift the list (LABELS "RESOURCE_LOCK").
+  if(ARG_LABELS AND ARG_RESOURCE_LOCK)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}"
+                         RESOURCE_LOCK "${ARG_RESOURCE_LOCK}")
+  elseif(ARG_LABELS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  elseif(ARG_RESOURCE_LOCK)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES
+                         RESOURCE_LOCK "${ARG_RESOURCE_LOCK}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 if(CANEFOLLOW_FUZZ)
   # The libraries the harnesses need, built only as their dependencies (no tests: cf_test).
   foreach(dir libs/geometry libs/kinematics libs/protocol libs/perception libs/fusion
-          libs/config backends/seam backends/sim)
+          libs/config libs/control backends/seam backends/sim)
     add_subdirectory(${dir} EXCLUDE_FROM_ALL)
   endforeach()
   add_subdirectory(fuzz)
@@ -109,6 +129,8 @@ add_subdirectory(runtime)
 # Programs.
 add_subdirectory(apps/canefollow)
 add_subdirectory(apps/canefollow-mcu)
+# Install rules, the exported CMake package, the Debian packages (docs/install.md).
+add_subdirectory(packaging)
 if(CANEFOLLOW_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -12,3 +12,13 @@ if(TARGET cf_sim_render)
   target_link_libraries(render_bench PRIVATE canefollow::sim_render canefollow::perception
     benchmark::benchmark)
 endif()
+
+# Tracking detection against full-frame detection on rendered frames of a walk
+# (docs/perception.md, "Tracking detection").
+if(TARGET cf_sim_base)
+  add_executable(tracking_bench tracking_bench.cpp)
+  target_compile_options(tracking_bench PRIVATE ${CANEFOLLOW_WARNINGS})
+  target_compile_definitions(tracking_bench PRIVATE CANEFOLLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(tracking_bench PRIVATE canefollow::sim_base canefollow::runtime
+    benchmark::benchmark)
+endif()

@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 clang_format=${CLANG_FORMAT:-clang-format}
-mapfile -t files < <(find apps backends bench firmware fuzz libs runtime \
+mapfile -t files < <(find apps backends bench firmware fuzz libs packaging runtime \
   -type f \( -name '*.cpp' -o -name '*.hpp' -o -name '*.h' \) | sort)
 bad=()
 for f in "${files[@]}"; do

@@ -6,6 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config clang-format clang-14 libclang-rt-14-dev
   libapriltag-dev libeigen3-dev libopencv-dev libyaml-cpp-dev libcli11-dev
   libspdlog-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev libopencv-contrib-dev parallel dpkg-dev
   python3 python3-numpy python3-matplotlib python3-scipy python3-statsmodels
 )
 # The independent MCAP readers of the CTest check (tools/mcap-check, docs/mcap.md): Node.js

@@ -5,13 +5,30 @@ target_compile_options(cf_replay_io PRIVATE ${CANEFOLLOW_WARNINGS})
 target_include_directories(cf_replay_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(cf_app STATIC sim_trial.cpp trial_output.cpp detect_command.cpp sim_command.cpp
   experiment_command.cpp run_command.cpp replay_command.cpp mcap_recorder.cpp
-  paper_calibration.cpp cameras_command.cpp)
+  paper_calibration.cpp cameras_command.cpp calibrate_command.cpp calibration_boards.cpp
+  camera_info_output.cpp)
 target_compile_options(cf_app PRIVATE ${CANEFOLLOW_WARNINGS})
 target_include_directories(cf_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(cf_app PRIVATE CANEFOLLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The installed data (scenarios/, tools/, config/: packaging/CMakeLists.txt) relative to the
+# installed program, so that an installed tree finds it wherever it is unpacked (data_dir.hpp).
+target_sources(cf_app PRIVATE data_dir.cpp)
+file(RELATIVE_PATH CANEFOLLOW_DATA_REL ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_DATADIR}/canefollow)
+set_property(SOURCE data_dir.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             CANEFOLLOW_DATA_REL="${CANEFOLLOW_DATA_REL}")
 target_link_libraries(cf_app PUBLIC cf_replay_io canefollow::runtime canefollow::sim canefollow::sim_base
   canefollow::serial canefollow::capture canefollow::metrics canefollow::config canefollow::perception canefollow::mcap
-  opencv_imgcodecs opencv_videoio CLI11::CLI11 fmt::fmt yaml-cpp Threads::Threads)
+  opencv_imgcodecs opencv_aruco CLI11::CLI11 fmt::fmt yaml-cpp Threads::Threads)
+# `experiment`: its trials (and their `sim` command lines, --plan), results.csv from the trials'
+# summary.json (--collect; nlohmann-json, Debian nlohmann-json3-dev).
+find_package(nlohmann_json 3 REQUIRED)
+target_sources(cf_app PRIVATE experiment_plan.cpp experiment_results.cpp)
+target_link_libraries(cf_app PUBLIC nlohmann_json::nlohmann_json)
+# One simulated trial (sim_trial.cpp) and its parts: the world behind the seam, the scoring,
+# the velocity bench, the summary (summary.json with nlohmann-json, and the printed table).
+target_sources(cf_app PRIVATE sim_adapters.cpp trial_scoring.cpp bench_velocity.cpp
+  summary_json.cpp summary_table.cpp)
 
 add_executable(canefollow main.cpp)
 target_compile_options(canefollow PRIVATE ${CANEFOLLOW_WARNINGS})
@@ -44,8 +61,15 @@ target_compile_definitions(apps_io_e2e_test PRIVATE CANEFOLLOW_BIN="$<TARGET_FIL
 add_dependencies(apps_io_e2e_test canefollow)
 # Unit tests of the program's parts without running it: the replay readers, the output writer.
 cf_test(apps_unit_test SOURCES test/replay_io_test.cpp test/trial_output_test.cpp
-  test/paper_calibration_test.cpp DEPS cf_app)
+  test/paper_calibration_test.cpp test/experiment_plan_test.cpp test/trial_parts_test.cpp
+  DEPS cf_app)
 target_compile_definitions(apps_unit_test PRIVATE CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
+# `canefollow calibrate` on rendered ChArUco and floor tag board views with known truth
+# (docs/calibration.md): intrinsics within 0.5 %, mounts within 5 mm / 0.5 deg.
+cf_test(apps_calibrate_test SOURCES test/calibrate_test.cpp DEPS cf_app)
+target_compile_definitions(apps_calibrate_test PRIVATE CANEFOLLOW_BIN="$<TARGET_FILE:canefollow>"
+  CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
+add_dependencies(apps_calibrate_test canefollow)
 # The ideal world reproduces itself; calibration errors reach the world, the tape the robot.
 cf_test(apps_world_test SOURCES test/world_test.cpp DEPS cf_app)
 target_compile_definitions(apps_world_test PRIVATE CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
@@ -55,6 +79,8 @@ target_compile_definitions(apps_transients_test PRIVATE CANEFOLLOW_BIN="$<TARGET
   CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
 add_dependencies(apps_transients_test canefollow)
 cf_test(apps_image_test SOURCES test/image_mode_test.cpp DEPS cf_app LABELS slow)
+# Tracking detection against full-frame detection in two 3 s image-mode trials.
+cf_test(apps_tracking_trial_test SOURCES test/tracking_trial_test.cpp DEPS cf_app LABELS slow)
 target_compile_definitions(apps_image_test PRIVATE CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
 # The simulated trial with its wheels driven over the serial link by canefollow-mcu (real time).
 # RESOURCE_LOCK pty: see apps/canefollow-mcu/CMakeLists.txt.
@@ -70,6 +96,11 @@ target_include_directories(apps_serial_trial_test PRIVATE ${PROJECT_SOURCE_DIR}/
 add_test(NAME run_frames_e2e COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/run_frames_test.sh
   $<TARGET_FILE:canefollow> $<TARGET_FILE:canefollow-mcu> ${CANEFOLLOW_E2E_TMP}/run_frames)
 set_tests_properties(run_frames_e2e PROPERTIES LABELS "e2e;slow" RESOURCE_LOCK pty TIMEOUT 600)
+# `experiment --plan` run by GNU parallel and `--collect`ed against the in-process experiment
+# (exp1 and exp2 cut short; docs/experiments.md): the same results.csv but for realtime_factor.
+add_test(NAME experiment_plan_parallel COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/plan_parallel_test.sh
+  $<TARGET_FILE:canefollow> ${CANEFOLLOW_E2E_TMP}/plan_parallel)
+set_tests_properties(experiment_plan_parallel PROPERTIES LABELS "e2e;slow" TIMEOUT 600)
 add_test(NAME cameras_none COMMAND sh -c
   "if [ -d /dev/v4l/by-id ]; then exit 77; fi; '$<TARGET_FILE:canefollow>' cameras | grep -qx 'no cameras found (/dev/v4l/by-id has no video devices)'")
 set_tests_properties(cameras_none PROPERTIES LABELS "e2e" SKIP_RETURN_CODE 77)

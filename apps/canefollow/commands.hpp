@@ -23,6 +23,15 @@ class UsageError : public std::runtime_error {
 inline constexpr double kMaxDurationS = 24.0 * 3600.0;
 /// --duration's check: a number of seconds in (0, kMaxDurationS], the message naming the value.
 CLI::Validator duration_check();
+/// The fastest walk of `sim --speed`, m/s: the scenario files' limit on speeds (a fast walk;
+/// backends/sim/src/scenario.cpp).
+inline constexpr double kMaxWalkSpeedMps = 2.5;
+/// --speed's check: a speed in (0, kMaxWalkSpeedMps], the message naming the value.
+CLI::Validator speed_check();
+/// Does the robot file at `path` set person.<key> itself? Otherwise the simulated subject's
+/// calf radius and ankle height are what the robot is told (spec/simulation.md: "by default the
+/// subject's"); `sim` and `experiment` both ask.
+bool file_sets_person_key(const std::string& path, const char* key);
 /// --out's folder, created (with its parents) before anything runs; a folder that cannot be
 /// made is bad input (UsageError naming --out, the path and why).
 void create_out_dir(const std::filesystem::path& dir);
@@ -39,5 +48,6 @@ void add_experiment_command(CLI::App& app, int& exit_code);
 void add_run_command(CLI::App& app, int& exit_code);
 void add_cameras_command(CLI::App& app, int& exit_code);
 void add_replay_command(CLI::App& app, int& exit_code);
+void add_calibrate_command(CLI::App& app, int& exit_code);
 
 }  // namespace canefollow

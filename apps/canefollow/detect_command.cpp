@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
@@ -13,38 +14,6 @@
 
 namespace canefollow {
 namespace {
-
-std::string json_escape(const std::string& s) {
-  std::string out;
-  out.reserve(s.size() + 2);
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    switch (ch) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (c < 0x20) {
-          out += fmt::format("\\u{:04x}", static_cast<unsigned>(c));
-        } else {
-          out += ch;
-        }
-    }
-  }
-  return out;
-}
 
 DetectorConfig detector_config(const DetectOptions& o) {
   try {
@@ -109,13 +78,20 @@ int run_detect(const DetectOptions& options, std::FILE* out, std::FILE* err) {
     for (const TagDetection& d : detector.detect(gray, 0)) {
       const auto& p = d.corners_px;
       if (options.json) {
-        fmt::print(out,
-                   "{}\n  {{\"file\": \"{}\", \"id\": {}, \"family\": \"{}\", \"hamming\": {}, "
-                   "\"decision_margin\": {}, \"center\": [{}, {}], "
-                   "\"corners\": [[{}, {}], [{}, {}], [{}, {}], [{}, {}]]}}",
-                   first ? "" : ",", json_escape(file), d.tag_id, options.family, d.hamming,
-                   d.decision_margin, d.center_px.x(), d.center_px.y(), p[0].x(), p[0].y(),
-                   p[1].x(), p[1].y(), p[2].x(), p[2].y(), p[3].x(), p[3].y());
+        // One detection a line (spec/interfaces.md, "detect --json").
+        const nlohmann::ordered_json j{{"file", file},
+                                       {"id", d.tag_id},
+                                       {"family", options.family},
+                                       {"hamming", d.hamming},
+                                       {"decision_margin", d.decision_margin},
+                                       {"center", {d.center_px.x(), d.center_px.y()}},
+                                       {"corners",
+                                        {{p[0].x(), p[0].y()},
+                                         {p[1].x(), p[1].y()},
+                                         {p[2].x(), p[2].y()},
+                                         {p[3].x(), p[3].y()}}}};
+        fmt::print(out, "{}\n  {}", first ? "" : ",",
+                   j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace));
       } else {
         fmt::print(out,
                    "{:<32} {:>5} {:>4} {:>8.2f} ({:>8.3f} {:>8.3f})  ({:.3f} {:.3f}) ({:.3f} "

@@ -4,6 +4,7 @@
 //   experiment  the paper's tests and experiments as batches of trials
 //   run         the real robot
 //   replay      perception and fusion again over a recorded trial
+//   calibrate   camera intrinsics (ChArUco) and mounts (a tag board on the floor)
 // Exit status: 0 done; 2 bad input (one line naming the option or key, the value and what is
 // allowed); 1 a failure while running (also a write that failed, standard output included);
 // 130 after Ctrl-C, SIGTERM or SIGHUP.
@@ -56,6 +57,7 @@ int main(int argc, char** argv) {
   canefollow::add_run_command(app, exit_code);
   canefollow::add_cameras_command(app, exit_code);
   canefollow::add_replay_command(app, exit_code);
+  canefollow::add_calibrate_command(app, exit_code);
 
   // CLI11 says only "A subcommand is required" for a word that is none: name it.
   if (argc > 1 && argv[1][0] != '-') {

@@ -9,20 +9,12 @@
 #include <fstream>
 
 #include "commands.hpp"
-
-#ifndef CANEFOLLOW_SOURCE_DIR
-#define CANEFOLLOW_SOURCE_DIR "."
-#endif
+#include "data_dir.hpp"
 
 namespace canefollow {
 
 std::filesystem::path paper_calibration_path() {
-  const std::filesystem::path src =
-      std::filesystem::path(CANEFOLLOW_SOURCE_DIR) / "config" / "paper-calibrated.yaml";
-  if (std::filesystem::exists(src)) return src;
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  return (ec ? std::filesystem::path(".") : exe.parent_path()) / "config" / "paper-calibrated.yaml";
+  return data_dir("config") / "paper-calibrated.yaml";
 }
 
 TargetConfig load_paper_calibration(const std::filesystem::path& path) {

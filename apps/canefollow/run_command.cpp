@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "camera_info_output.hpp"
 #include "canefollow/backends/serial_base.hpp"
 #include "canefollow/capture/capture_source.hpp"
 #include "canefollow/capture/frame_recorder.hpp"
@@ -229,6 +230,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
     FollowingLoop loop(cfg);
     TrialWriter writer(dir);
     writer.write_text("config.yaml", config_to_yaml(cfg));
+    write_camera_infos(writer, cfg);
     RunObserver observer(cfg, writer, o->quiet);
     std::unique_ptr<McapRecorder> mcap;  // closed by its destructor if the run throws
     if (!o->no_mcap) {

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "canefollow/config/config_yaml.hpp"
+#include "canefollow/sim/subject.hpp"
 #include "commands.hpp"
 #include "paper_calibration.hpp"
 #include "sim_trial.hpp"
@@ -26,23 +27,12 @@ struct SimCliOptions {
   TrialOptions trial;
   std::string out;
   std::string seed = "1";
+  std::string baseline_file;  // --baseline-file (paper-calibrated); empty: paper_calibration_path()
   bool json = false;
   bool print_config = false;
   bool no_figures = false;
   bool no_mcap = false;
 };
-
-/// Does the robot file set person.<key> itself? Otherwise the simulated subject's own calf
-/// radius and ankle height are what the robot is told (spec/simulation.md: "by default the
-/// subject's").
-bool file_sets_person_key(const std::string& path, const char* key) {
-  try {
-    const YAML::Node root = YAML::LoadFile(path);
-    return root["person"] && root["person"][key];
-  } catch (const std::exception&) {
-    return false;  // load_config has already reported a bad file
-  }
-}
 
 /// --seed: a decimal integer in [0, 2^64 - 1] (CLI11 wrapped -1 to 2^64 - 1 and saturated larger
 /// values).
@@ -58,6 +48,28 @@ std::uint64_t parse_seed(const std::string& text) {
 }
 
 }  // namespace
+
+bool file_sets_person_key(const std::string& path, const char* key) {
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    return root["person"] && root["person"][key];
+  } catch (const std::exception&) {
+    return false;  // load_config has already reported a bad file
+  }
+}
+
+CLI::Validator speed_check() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double v = 0.0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (ec == std::errc() && ptr == end && v > 0.0 && v <= kMaxWalkSpeedMps) return "";
+        return fmt::format("'{}' is not allowed; allowed: a walking speed in (0, {}] m/s", text,
+                           kMaxWalkSpeedMps);
+      },
+      "MPS");
+}
 
 CLI::Validator duration_check() {
   return CLI::Validator(
@@ -124,7 +136,7 @@ void add_sim_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   sim->add_option("--subject", opts->trial.subject,
                   "Subject of the paper's Table I (P1..P6) or an impaired-gait preset (I1..I3)")
-      ->check(CLI::IsMember({"P1", "P2", "P3", "P4", "P5", "P6", "I1", "I2", "I3"}))
+      ->check(CLI::IsMember(sim::subject_names()))
       ->capture_default_str();
   sim->add_option("--ground", opts->trial.ground, "Ground")
       ->check(CLI::IsMember({"asphalt", "brick"}))
@@ -145,6 +157,12 @@ void add_sim_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   sim->add_option("--duration", opts->trial.duration_s, "Cut the scenario short (s, at most 24 h)")
       ->check(duration_check());
+  sim->add_option("--speed", opts->trial.speed_mps,
+                  "Walk at this constant speed instead of the scenario's (m/s; Experiment 2)")
+      ->check(speed_check());
+  sim->add_option("--baseline-file", opts->baseline_file,
+                  "With --method paper-calibrated: the target offset's file (default: "
+                  "config/paper-calibrated.yaml)");
   sim->add_option("--base", opts->trial.base, "sim, or serial:PATH (a microcontroller)")
       ->capture_default_str();
   sim->add_option("--out", opts->out, "Output folder (default: a new folder under runs/)");
@@ -169,8 +187,14 @@ void add_sim_command(CLI::App& app, int& exit_code) {
     if (!t.record_frames.empty() && t.sensing != "image")
       throw UsageError(fmt::format(
           "--record-frames: needs --sensing image (the {} cameras make no images)", t.sensing));
+    if (!opts->baseline_file.empty() && !calibrated)
+      throw UsageError(fmt::format(
+          "--baseline-file: '{}' needs --method paper-calibrated (the only method that reads it)",
+          opts->baseline_file));
     if (calibrated) {
-      t.target_offset = load_paper_calibration(paper_calibration_path());
+      t.target_offset = load_paper_calibration(opts->baseline_file.empty()
+                                                   ? paper_calibration_path()
+                                                   : std::filesystem::path(opts->baseline_file));
       t.method_label = kPaperCalibrated;
     }
     t.seed = parse_seed(opts->seed);

@@ -10,6 +10,7 @@
 #include "canefollow/config/config.hpp"
 #include "canefollow/metrics/error_stats.hpp"
 #include "canefollow/metrics/transient_metrics.hpp"
+#include "data_dir.hpp"  // scenarios_dir(), tools_dir()
 
 namespace canefollow {
 
@@ -139,13 +140,9 @@ struct TrialResult {
 /// kept in either case).
 TrialResult run_trial(const Config& cfg, const TrialOptions& opts);
 
-/// summary.json of spec/interfaces.md.
+/// summary.json of spec/interfaces.md (summary_json.cpp).
 std::string summary_json(const TrialResult& r);
-/// The short table printed after a trial.
+/// The short table printed after a trial (summary_table.cpp).
 std::string summary_table(const TrialResult& r);
-
-/// Where the built-in scenarios and tools live (the source tree, or next to the program).
-std::filesystem::path scenarios_dir();
-std::filesystem::path tools_dir();
 
 }  // namespace canefollow

@@ -11,17 +11,17 @@ namespace canefollow {
 
 FollowingLoop::FollowingLoop(const Config& cfg)
     : cfg_(cfg),
+      frame_detector_(cfg),
       fusion_(cfg),
       pipeline_(cfg),
-      use_tracker_(resolve(cfg.fusion.odom_tracker, cfg.method)),
-      tracker_(cfg.fusion.tracker, resolve(cfg.fusion.heading_from_walking, cfg.method)),
+      estimator_(cfg),
       kinematics_(cfg.base),
       health_(cfg) {
   detections_.reserve(64);
   poses_.reserve(64);
   camera_capture_s_.assign(cfg.cameras.size(), -std::numeric_limits<double>::infinity());
   camera_newest_s_ = camera_capture_s_;
-  leg_tag_z_m_.fill(std::nan(""));
+  leg_tag_z_m_.fill(kNan);
 }
 
 const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> frames,
@@ -29,7 +29,9 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   // Perception: detections in raw pixels from every frame (running the detector on images).
   detections_.clear();
   double newest_capture_s = -1.0;
-  for (const CameraFrame& frame : frames) {
+  frame_detector_.detect(t_s, latency_estimate_s_, frames, camera_capture_s_);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const CameraFrame& frame = frames[i];
     // A frame no newer than its camera's frames of earlier ticks (a frozen driver repeating
     // its last frame) is no new sighting: skipped, so a frozen camera is one that delivers
     // nothing.
@@ -41,8 +43,7 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
     newest_capture_s = std::max(newest_capture_s, frame.t_capture_s);
     const std::size_t n_before = detections_.size();
     if (frame.has_image) {
-      if (!detector_) detector_ = std::make_unique<Detector>(cfg_.tags.family, cfg_.detector);
-      for (TagDetection d : detector_->detect(frame.image, frame.camera)) {
+      for (TagDetection d : frame_detector_.detections(i)) {
         d.camera = frame.camera;
         detections_.push_back(d);
       }
@@ -87,6 +88,8 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
     if (d.used && d.leg != Leg::kNone)
       leg_tag_z_m_[static_cast<std::size_t>(d.leg)] = d.X_body_tag.translation().z();
   }
+  frame_detector_.observe(t_estimate_s, fused, leg_tag_z_m_, twist_meas,
+                          fusion_.switches().legs_in_odom);
   std::array<LegObservation, 2> legs_seen{};
   for (std::size_t k = 0; k < legs_seen.size(); ++k) {
     const LegEstimate& leg = fused.legs[k];
@@ -96,62 +99,12 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   }
   const std::span<const CameraHealthEvent> health_events = health_.update(t_s, legs_seen);
 
-  // The estimate the controller acts on: the low-passed P_hc in the body frame (paper), or the
-  // person tracker in the odom frame, fed at the frames' capture time and predicted to now.
-  Pose2 est = fused.P_hc_filtered;
-  Vec3 rate(fused.person_velocity.x(), fused.person_velocity.y(), fused.person_velocity.z());
-  if (use_tracker_) {
-    if (newest_capture_s >= 0.0 && is_finite(fused.P_ankles_raw) &&
-        (fused.leg(Leg::kLeft).n_used > 0 || fused.leg(Leg::kRight).n_used > 0)) {
-      // The heading follows only fixes that constrain it once it has had one (a single tag's
-      // ambiguous yaw drifts with the robot's own turn in the opposite sense; seen: 2.2 rad/s
-      // beside a standing user at the end of a trial).
-      tracker_.update(t_estimate_s, compose(X_odom_body_capture, fused.P_ankles_raw),
-                      fused.yaw_observed);
-    }
-    // The feet's evidence (fusion.tracker.feet_window_s): the faster leg's ground speed, from
-    // the leg filters in the odom frame; a leg counts while it was detected within
-    // kLegEvidenceS (at its last detected speed), else there is no evidence this tick.
-    if (newest_capture_s >= 0.0 && fusion_.switches().legs_in_odom) {
-      double faster_mps = 0.0;
-      for (std::size_t k = 0; k < 2; ++k) {
-        const LegEstimate& leg = fused.legs[k];
-        if (leg.source == LegSource::kDetected && leg.velocity.allFinite()) {
-          leg_speed_mps_[k] = leg.velocity.head<2>().norm();
-          leg_detected_s_[k] = t_estimate_s;
-        }
-        faster_mps = t_estimate_s - leg_detected_s_[k] <= kLegEvidenceS
-                         ? std::max(faster_mps, leg_speed_mps_[k])
-                         : std::numeric_limits<double>::infinity();
-      }
-      tracker_.observe_feet(t_estimate_s, faster_mps);
-      // Both feet planted (fusion.tracker.plant_window_s): the detected legs' ankle points in
-      // the odom frame (the leg filter's point plus the calf's lean down to the ankle).
-      std::array<Vec2, 2> p_odom_ankle{};
-      for (std::size_t k = 0; k < 2; ++k) {
-        const LegEstimate& leg = fused.legs[k];
-        p_odom_ankle[k] = Vec2(std::nan(""), std::nan(""));
-        if (leg.source != LegSource::kDetected || leg.n_used == 0) continue;
-        const Vec2 p_body(leg.z.x + leg.p_ankle_offset.x(), leg.z.y + leg.p_ankle_offset.y());
-        p_odom_ankle[k] = transform_point(X_odom_body_capture, p_body);
-      }
-      tracker_.observe_stance(t_estimate_s, p_odom_ankle[0], p_odom_ankle[1]);
-    }
-    const double nan = std::nan("");
-    est = {nan, nan, nan};
-    rate = Vec3(nan, nan, nan);
-    if (tracker_.valid()) {
-      const Pose2 X_body_odom = inverse(odometry_.pose());
-      est = compose(X_body_odom, tracker_.pose_at(t_s));
-      // The person's ground velocity in the body frame, minus the robot's own motion: the
-      // apparent rate d/dt p = u - v - wz x p the controller expects.
-      const Vec2 u =
-          rotation_z(X_body_odom.theta).topLeftCorner<2, 2>() * tracker_.velocity_at(t_s);
-      rate = Vec3(u.x() - twist_meas.vx_mps + twist_meas.wz_radps * est.y,
-                  u.y() - twist_meas.vy_mps - twist_meas.wz_radps * est.x,
-                  tracker_.heading_rate_radps() - twist_meas.wz_radps);
-    }
-  }
+  // The estimate the controller acts on (libs/fusion person_estimate.hpp).
+  const PersonEstimate person = estimator_.update(
+      t_s, t_estimate_s, newest_capture_s >= 0.0, fused, fusion_.switches().legs_in_odom,
+      RobotMotion{X_odom_body_capture, odometry_.pose(), twist_meas});
+  const Pose2 est = person.P_body_person;
+  const Vec3 rate = person.rate_body;
 
   // Control: estimate to wheel command (no allocation, no exceptions from here on).
   ControlInputs in;
@@ -164,16 +117,7 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   in.operator_estop = inputs.operator_estop;
   in.operator_reset = inputs.operator_reset;
   in.loop_stalled = inputs.stalled;
-  in.base.valid = status.valid;
-  in.base.link_ok = status.link_ok;
-  in.base.estop_active = status.estop_active;
-  in.base.remote_stop = status.remote_stop;
-  in.base.motor_fault = status.motor_fault;
-  in.base.watchdog_tripped = status.watchdog_tripped;
-  for (std::size_t i = 0; i < 4; ++i) in.base.w_meas_radps[i] = status.w_meas_radps[i];
-  in.base.force_x_n = status.force_n.x();
-  in.base.force_y_n = status.force_n.y();
-  in.base.force_z_n = status.force_n.z();
+  in.base = status;
   const double dt_s = started_ ? std::clamp(t_s - t_prev_s_, 1e-4, 0.1) : cfg_.dt_s();
   started_ = true;
   t_prev_s_ = t_s;
@@ -246,6 +190,8 @@ long run_following(Clock& clock, CameraSource& cameras, BaseBackend& base, Follo
       WheelCommand hold;
       hold.timeout_ms = record.wheel_command.timeout_ms;
       base.write(t_s, hold);
+    } else if (limits.command_source != nullptr) {
+      base.write(t_s, limits.command_source->command(t_s, record));
     } else {
       base.write(t_s, record.wheel_command);
     }

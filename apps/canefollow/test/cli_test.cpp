@@ -105,6 +105,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "world.outliers"},
         BadInput{"duration", "--duration -1", "", "--duration"},
         BadInput{"base", "--base bogus", "", "--base"},
+        BadInput{"bench_image", "--scenario bench-velocity --sensing image", "", "--sensing"},
         BadInput{"scenario", "--scenario nosuch", "", "nosuch"},
         BadInput{"unknown_key", "--config bad.yaml", "filter:\n  cutof_hz: 5.0\n", "cutof_hz"},
         BadInput{"cutoff", "--config bad.yaml", "filter:\n  cutoff_hz: 100\n", "filter.cutoff_hz"},
@@ -161,7 +162,7 @@ TEST(Cli, UnknownSubcommandIsNamed) {
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err,
             "canefollow: 'frobnicate' is not a subcommand; allowed: sim, detect, experiment, run, "
-            "cameras, replay\n");
+            "cameras, replay, calibrate\n");
 }
 
 // `--config FIFO` blocked in open() for ever, and a scenario FIFO too: both are refused

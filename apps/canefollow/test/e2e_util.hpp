@@ -1,6 +1,7 @@
 #pragma once
 // Helpers of the end-to-end tests: running the `canefollow` program, reading the CSV files of
-// a trial and a minimal JSON reader for summary.json (spec/interfaces.md).
+// a trial and a JSON value for summary.json and detect --json (spec/interfaces.md), read
+// with nlohmann-json.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -25,7 +27,6 @@
 
 namespace canefollow::e2e {
 
-/// A fresh, empty folder under the build directory for one test.
 /// A new empty folder for one test process. CTest runs every test case as its own process,
 /// several at once (ctest -j), so the folder carries the process id: two cases of one suite
 /// never share or delete each other's files.
@@ -190,116 +191,34 @@ struct Json {
     return "";
   }
 
+  /// Parses `s` with nlohmann-json; std::runtime_error for text that is not JSON.
   static Json parse(const std::string& s) {
-    std::size_t i = 0;
-    Json v = parse_value(s, i);
-    skip_ws(s, i);
-    if (i != s.size()) throw std::runtime_error("JSON: trailing text at " + std::to_string(i));
-    return v;
+    try {
+      return from(nlohmann::json::parse(s));
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(std::string("JSON: ") + e.what());
+    }
   }
 
  private:
-  static void skip_ws(const std::string& s, std::size_t& i) {
-    while (i < s.size() && (s[i] == ' ' || s[i] == '\n' || s[i] == '\t' || s[i] == '\r')) ++i;
-  }
-  static void expect(const std::string& s, std::size_t& i, char c) {
-    skip_ws(s, i);
-    if (i >= s.size() || s[i] != c)
-      throw std::runtime_error(std::string("JSON: expected '") + c + "' at " + std::to_string(i));
-    ++i;
-  }
-  static std::string parse_string(const std::string& s, std::size_t& i) {
-    expect(s, i, '"');
-    std::string out;
-    while (i < s.size() && s[i] != '"') {
-      if (s[i] == '\\') {
-        ++i;
-        if (i >= s.size()) break;
-        if (s[i] == 'u') {
-          out += '?';  // not needed by these tests
-          i += 4;
-        } else {
-          out += s[i] == 'n' ? '\n' : s[i] == 't' ? '\t' : s[i];
-        }
-        ++i;
-      } else {
-        out += s[i++];
-      }
-    }
-    if (i >= s.size()) throw std::runtime_error("JSON: unterminated string");
-    ++i;
-    return out;
-  }
-  static Json parse_value(const std::string& s, std::size_t& i) {
-    skip_ws(s, i);
-    if (i >= s.size()) throw std::runtime_error("JSON: unexpected end");
+  static Json from(const nlohmann::json& j) {
     Json v;
-    const char c = s[i];
-    if (c == '{') {
-      v.type = Type::kObject;
-      ++i;
-      skip_ws(s, i);
-      if (i < s.size() && s[i] == '}') {
-        ++i;
-        return v;
-      }
-      for (;;) {
-        std::string key = parse_string(s, i);
-        expect(s, i, ':');
-        v.members[key] = parse_value(s, i);
-        skip_ws(s, i);
-        if (i < s.size() && s[i] == ',') {
-          ++i;
-          continue;
-        }
-        expect(s, i, '}');
-        return v;
-      }
-    }
-    if (c == '[') {
-      v.type = Type::kArray;
-      ++i;
-      skip_ws(s, i);
-      if (i < s.size() && s[i] == ']') {
-        ++i;
-        return v;
-      }
-      for (;;) {
-        v.items.push_back(parse_value(s, i));
-        skip_ws(s, i);
-        if (i < s.size() && s[i] == ',') {
-          ++i;
-          continue;
-        }
-        expect(s, i, ']');
-        return v;
-      }
-    }
-    if (c == '"') {
+    if (j.is_boolean()) {
+      v.type = Type::kBool;
+      v.boolean = j.get<bool>();
+    } else if (j.is_number()) {
+      v.type = Type::kNumber;
+      v.number = j.get<double>();
+    } else if (j.is_string()) {
       v.type = Type::kString;
-      v.text = parse_string(s, i);
-      return v;
+      v.text = j.get<std::string>();
+    } else if (j.is_array()) {
+      v.type = Type::kArray;
+      for (const nlohmann::json& x : j) v.items.push_back(from(x));
+    } else if (j.is_object()) {
+      v.type = Type::kObject;
+      for (const auto& [k, x] : j.items()) v.members[k] = from(x);
     }
-    if (s.compare(i, 4, "true") == 0) {
-      v.type = Type::kBool;
-      v.boolean = true;
-      i += 4;
-      return v;
-    }
-    if (s.compare(i, 5, "false") == 0) {
-      v.type = Type::kBool;
-      i += 5;
-      return v;
-    }
-    if (s.compare(i, 4, "null") == 0) {
-      i += 4;
-      return v;
-    }
-    char* end = nullptr;
-    v.type = Type::kNumber;
-    v.number = std::strtod(s.c_str() + i, &end);
-    if (end == s.c_str() + i) throw std::runtime_error("JSON: bad value at " + std::to_string(i));
-    i = static_cast<std::size_t>(end - s.c_str());
     return v;
   }
 };

@@ -29,17 +29,17 @@ TEST(ImageMode, DetectsEachLegOnFourFifthsOfTheTicksAndEstimatesWithinACentimetr
   ASSERT_EQ(image.sensing, "image");
   ASSERT_EQ(geometric.sensing, "geometric");
   ASSERT_EQ(image.frames, geometric.frames);
-  // Measured (seed 1): left 0.840 image, 0.813 geometric; right 0.994 and 0.985; raw
-  // estimate 0.49 cm and 0.52 cm. (Seed 2: image 0.822, 0.964, 0.47 cm; geometric 0.810,
-  // 0.984, 0.56 cm. With quad_decimate 2 the image mode saw the far leg on 0.761 and 0.744:
-  // its tags are 15-20 px wide at 0.6-0.8 m from the front camera.) While the person
-  // stands the far leg's tags face the near calf and no camera sees them, so the walk stands
-  // only 0.5 s; a longer stand (`straight`: 2 s) takes the far leg's share under 80 %.
-  // Those are the ideal world's figures. In the realistic world (the default: calibration
-  // errors, gait variability, outliers, image effects; docs/simulation-parameters.md) the
-  // robot's belief of its cameras and of the calves is a few millimetres off, and the raw
-  // estimate with it: measured left 0.794 image, 0.791 geometric; raw estimate 1.41 cm and
-  // 1.17 cm. Bounds: the far leg on three quarters of the ticks, the estimate within 2 cm.
+  // While the person stands the far leg's tags face the near calf and no camera sees them,
+  // so the walk stands only 0.5 s; a longer stand (`straight`: 2 s) takes the far leg's share
+  // under 80 %. The far leg's tags are 15-20 px wide at 0.6-0.8 m from the front camera.
+  // Measured (seed 1) in the ideal world (`canefollow sim --scenario walk --duration 8.5
+  // --world ideal --sensing image|geometric`): left 0.833 image, 0.807 geometric; right 0.995
+  // and 0.983; raw estimate 0.498 cm and 0.540 cm. In the realistic world (this test's, the
+  // default: calibration errors, gait variability, outliers, image effects;
+  // docs/simulation-parameters.md) the robot's belief of its cameras and of the calves is a
+  // few millimetres off, and the raw estimate with it: left 0.803 image, 0.791 geometric;
+  // right 0.988 and 0.990; raw estimate 1.296 cm and 1.171 cm. Bounds: the far leg on three
+  // quarters of the ticks, the estimate within 2 cm.
   for (const TrialResult* r : {&image, &geometric}) {
     EXPECT_GE(r->left_leg_rate, 0.75) << r->sensing;
     EXPECT_GE(r->right_leg_rate, 0.80) << r->sensing;
@@ -52,8 +52,18 @@ TEST(ImageMode, DetectsEachLegOnFourFifthsOfTheTicksAndEstimatesWithinACentimetr
   const double ei = image.estimation.xy_mean_m;
   const double eg = geometric.estimation.xy_mean_m;
   ASSERT_GT(eg, 0.0);
-  EXPECT_GT(ei / eg, 0.5) << "image " << ei << " m, geometric " << eg << " m";
-  EXPECT_LT(ei / eg, 2.0) << "image " << ei << " m, geometric " << eg << " m";
+  // The modes share the world (the seed draws the same calibration errors, gait and walk):
+  // their errors differ only by the sensing, the corners' noise and which tags are found.
+  // Split each error as e^2 = c^2 + n^2, c the common part (the robot's belief against the
+  // world), n the sensing part; taking the ideal world's errors as the sensing parts (0.540 cm
+  // geometric), so c^2 = 1.171^2 - 0.540^2, c = 1.039 cm. The spec's "same order" for the
+  // sensing parts, n_image / n_geometric in [0, 2], bounds the ratio of the errors to
+  // [c / e_g, sqrt(c^2 + 4 n_g^2) / e_g] = [0.887, 1.280]: under 0.887 the image mode's world
+  // is not the geometric mode's (c differs), over 1.280 its sensing error is over twice the
+  // geometric one. Measured 1.107 (the image effects' share of n: ideal 0.498 cm, realistic
+  // sqrt(1.296^2 - c^2) = 0.775 cm).
+  EXPECT_GT(ei / eg, 0.88) << "image " << ei << " m, geometric " << eg << " m";
+  EXPECT_LT(ei / eg, 1.28) << "image " << ei << " m, geometric " << eg << " m";
   // Both follow (the person is acquired in both).
   EXPECT_FALSE(image.events.empty());
   EXPECT_FALSE(geometric.events.empty());

@@ -14,19 +14,14 @@
 
 #include "canefollow/config/config_yaml.hpp"
 #include "commands.hpp"
+#include "e2e_util.hpp"
 
 namespace canefollow {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::filesystem::path fresh_dir(const std::string& name) {
-  const std::filesystem::path dir =
-      std::filesystem::path(CANEFOLLOW_TEST_TMP) / (name + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+using e2e::fresh_dir;
 
 std::string usage_error(const std::filesystem::path& p) {
   try {

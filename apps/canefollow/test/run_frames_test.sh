@@ -19,7 +19,7 @@ pty=$(head -1 "$dir/pty.txt")
 printf 'base:\n  serial:\n    port: %s\n' "$pty" >"$dir/robot.yaml"
 "$cf" run --config "$dir/robot.yaml" --frames "$dir/walk.cfframes" --out "$dir/run" --quiet \
   --no-mcap 2>"$dir/run.err"
-for f in config.yaml log.csv detections.csv capture.json; do
+for f in config.yaml log.csv detections.csv capture.json camera_info/cam0.yaml camera_info/cam3.yaml; do
   test -s "$dir/run/$f" || { echo "missing $f"; exit 1; }
 done
 # 1 s of 4 cameras at 120 Hz, less the simulator's dropped frames: at least 400 frames.

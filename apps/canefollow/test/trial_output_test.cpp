@@ -12,18 +12,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "e2e_util.hpp"
+
 namespace canefollow {
 namespace {
 
 using ::testing::HasSubstr;
 
-std::filesystem::path fresh_dir(const std::string& name) {
-  const std::filesystem::path dir =
-      std::filesystem::path(CANEFOLLOW_TEST_TMP) / (name + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+using e2e::fresh_dir;
 
 std::string close_error(TrialWriter& w) {
   try {

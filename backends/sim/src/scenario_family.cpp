@@ -5,6 +5,8 @@
 #include <map>
 #include <sstream>
 
+#include "scenario_family_internal.hpp"
+
 namespace canefollow::sim {
 
 namespace {
@@ -29,8 +31,8 @@ struct Family {
   std::vector<Param> params;
 };
 
-const std::vector<std::string> kDirs4 = {"forward", "backward", "toward", "away"};
-const std::vector<std::string> kDirs2 = {"toward", "away"};
+using family_detail::kDirs2;
+using family_detail::kDirs4;
 
 const std::vector<Family>& families() {
   static const std::vector<Family> f = [] {
@@ -74,12 +76,6 @@ const std::vector<Family>& families() {
     return v;
   }();
   return f;
-}
-
-std::string family_list() {
-  std::string list;
-  for (const Family& f : families()) list += (list.empty() ? "" : ", ") + f.info.name;
-  return list;
 }
 
 [[noreturn]] void fail(const std::string& name, const std::string& what) {
@@ -129,7 +125,7 @@ void add_anchored(Scenario& sc, EventType type, double path_m, double after_s, d
   sc.events.push_back(e);
 }
 
-constexpr double kStumbleS = 1.2;  // scenario.cpp: lurch 0.25 s, recovery about 1 s
+constexpr double kStumbleS = 1.2;  // scenario_parse.cpp: lurch 0.25 s, recovery about 1 s
 constexpr double kStopS = 3.0;
 
 // The s-bend: arcs of +90, -180, +90 deg (away, toward, away for a robot on the right).
@@ -149,19 +145,19 @@ void composite_walk(Scenario& sc, double r, double lurch_m) {
   add_anchored(sc, EventType::kStop, 6.0 + 2.0 * kPi * r + 3.0, 0.0, kStopS);
 }
 
-Mat3 mirror_y() {
-  return Vec3(1.0, -1.0, 1.0).asDiagonal();
-}
-
-Vec3 rpy_deg_from_rotation(const Mat3& R) {
-  // R = Rz(yaw) Ry(pitch) Rx(roll).
-  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
-  const double roll = std::atan2(R(2, 1), R(2, 2));
-  const double yaw = std::atan2(R(1, 0), R(0, 0));
-  return Vec3(rad_to_deg(roll), rad_to_deg(pitch), rad_to_deg(yaw));
-}
-
 }  // namespace
+
+namespace family_detail {
+
+std::string family_list() {
+  std::string list;
+  for (const Family& f : families()) list += (list.empty() ? "" : ", ") + f.info.name;
+  return list;
+}
+
+}  // namespace family_detail
+
+using family_detail::family_list;
 
 const std::vector<FamilyInfo>& scenario_families() {
   static const std::vector<FamilyInfo> infos = [] {
@@ -299,179 +295,6 @@ Scenario family_scenario(const std::string& name) {
     composite_walk(sc, number["r"], 0.1);
   }
   return sc;
-}
-
-const char* transient_set_name(TransientSet set) {
-  return set == TransientSet::kTuning ? "tuning" : "heldout";
-}
-
-const std::vector<std::string>& transient_subjects(TransientSet set) {
-  static const std::vector<std::string> tuning = {"P1", "P2", "P4", "I1"};
-  static const std::vector<std::string> heldout = {"P3", "P5", "P6", "I2", "I3"};
-  return set == TransientSet::kTuning ? tuning : heldout;
-}
-
-const std::vector<std::uint64_t>& transient_seeds(TransientSet set) {
-  static const std::vector<std::uint64_t> tuning = {1, 2, 3};
-  static const std::vector<std::uint64_t> heldout = {101, 102, 103};
-  return set == TransientSet::kTuning ? tuning : heldout;
-}
-
-std::vector<std::string> transient_scenarios(TransientSet set, const std::string& family) {
-  const bool t = set == TransientSet::kTuning;
-  // docs/transients.md, "Family parameters": no held-out value equals a tuning value.
-  std::vector<std::pair<std::string, std::vector<std::string>>> points;
-  {
-    std::vector<std::string> v;
-    for (const char* r :
-         t ? std::vector<const char*>{"1.5", "3"} : std::vector<const char*>{"1", "2", "4"})
-      v.push_back(std::string("r=") + r);
-    points.push_back({"s-bend", v});
-  }
-  {
-    std::vector<std::string> v;
-    const std::vector<std::string> ar =
-        t ? std::vector<std::string>{"a=75:r=0.75", "a=120:r=0.75"}
-          : std::vector<std::string>{"a=60:r=0.5", "a=100:r=1", "a=135:r=0.6"};
-    for (const auto& d : kDirs2)
-      for (const auto& p : ar) v.push_back("dir=" + d + ":" + p);
-    points.push_back({"turn", v});
-  }
-  {
-    std::vector<std::string> v;
-    const std::vector<std::string> l = t ? std::vector<std::string>{"0.1", "0.2"}
-                                         : std::vector<std::string>{"0.05", "0.15", "0.25"};
-    for (const auto& d : kDirs4)
-      for (const auto& x : l) v.push_back("dir=" + d + ":lurch=" + x);
-    points.push_back({"stumble", v});
-  }
-  points.push_back({"stumble-stop", t ? std::vector<std::string>{"dir=forward:lurch=0.15:gap=0.5",
-                                                                 "dir=away:lurch=0.15:gap=1",
-                                                                 "dir=toward:lurch=0.1:gap=0.5"}
-                                      : std::vector<std::string>{"dir=forward:lurch=0.2:gap=0.3",
-                                                                 "dir=backward:lurch=0.1:gap=0.75",
-                                                                 "dir=toward:lurch=0.25:gap=1.5",
-                                                                 "dir=away:lurch=0.05:gap=0.3"}});
-  points.push_back(
-      {"turn-stop",
-       t ? std::vector<std::string>{"dir=toward:a=90:gap=0.5", "dir=away:a=90:gap=1"}
-         : std::vector<std::string>{"dir=toward:a=135:gap=0.3", "dir=away:a=60:gap=1.5",
-                                    "dir=away:a=120:gap=0.3"}});
-  points.push_back({"speed", t ? std::vector<std::string>{"v=0.6", "v=1.2"}
-                               : std::vector<std::string>{"v=0.4", "v=0.9", "v=1.6"}});
-  points.push_back(
-      {"left-side", t ? std::vector<std::string>{"r=1.5:lurch=0.1"}
-                      : std::vector<std::string>{"r=1:lurch=0.05", "r=2.5:lurch=0.2"}});
-  points.push_back(
-      {"cameras", t ? std::vector<std::string>{"layout=three:r=1.5", "layout=high:r=1.5"}
-                    : std::vector<std::string>{"layout=three:r=2.5", "layout=high:r=1"}});
-  std::vector<std::string> out;
-  for (const auto& [fam, ps] : points) {
-    if (!family.empty() && fam != family) continue;
-    // The canonical spelling: every parameter, defaults filled in.
-    for (const auto& p : ps) out.push_back(family_scenario(kFamilyPrefix + fam + ":" + p).name);
-  }
-  if (!family.empty() && out.empty())
-    throw ScenarioError("transients: family '" + family +
-                        "' is not a family; allowed: " + family_list());
-  return out;
-}
-
-void mirror_scenario_laterally(Scenario& sc) {
-  for (PathSegment& s : sc.segments) s.angle_rad = -s.angle_rad;
-  for (Event& e : sc.events) e.lurch_m.y() = -e.lurch_m.y();
-  sc.start.y = -sc.start.y;
-  sc.start.theta = -sc.start.theta;
-}
-
-void mirror_cameras(std::vector<CameraConfig>& cameras) {
-  const Mat3 D = mirror_y();
-  // A camera's axes mirrored are a left-handed frame; flipping its x (image right) makes it a
-  // real camera again: R' = D R diag(-1, 1, 1).
-  const Mat3 flip_x = Vec3(-1.0, 1.0, 1.0).asDiagonal();
-  for (CameraConfig& c : cameras) {
-    const Mat3 R = c.X_body_cam().linear();
-    c.rpy_deg = rpy_deg_from_rotation(D * R * flip_x);
-    c.xyz_m.y() = -c.xyz_m.y();
-  }
-}
-
-std::vector<CameraConfig> camera_layout(const std::vector<CameraConfig>& cameras,
-                                        const std::string& layout) {
-  if (cameras.empty())
-    throw ScenarioError("camera layout '" + layout + "': the config has no camera");
-  double z = 0.0, radius = 0.0;
-  for (const CameraConfig& c : cameras) {
-    z += c.xyz_m.z();
-    radius += c.xyz_m.head<2>().norm();
-  }
-  z /= static_cast<double>(cameras.size());
-  radius /= static_cast<double>(cameras.size());
-  std::vector<CameraConfig> out;
-  if (layout == "three") {
-    // A horizontal camera looking along heading h: rpy = (-90, 0, h - 90) deg
-    // (libs/config default_config.cpp).
-    const double headings[] = {0.0, 60.0, -60.0};
-    for (int i = 0; i < 3; ++i) {
-      CameraConfig c = cameras.front();
-      c.name = "cam" + std::to_string(i);
-      const double h = deg_to_rad(headings[i]);
-      c.xyz_m = Vec3(radius * std::cos(h), radius * std::sin(h), z);
-      c.rpy_deg = Vec3(-90.0, 0.0, headings[i] - 90.0);
-      out.push_back(c);
-    }
-  } else if (layout == "high") {
-    // 0.50 m up, pitched down so the optical axis meets the old height at the user's distance
-    // (|target| = hypot(0.35, 0.45) = 0.57 m): roll -90 - pitch, i.e. R = Rz(yaw) Rx(-90 - d).
-    constexpr double kHighM = 0.50;
-    const double down_deg = rad_to_deg(std::atan2(kHighM - z, std::hypot(0.35, 0.45)));
-    for (CameraConfig c : cameras) {
-      c.xyz_m.z() = kHighM;
-      c.rpy_deg.x() -= down_deg;
-      out.push_back(c);
-    }
-  } else {
-    throw ScenarioError("camera layout '" + layout + "': allowed three, high");
-  }
-  return out;
-}
-
-void fit_family_to_trial(Scenario& sc, Config& cfg, const Subject& subject) {
-  if (!sc.family.is_family) return;
-  if (!sc.family.camera_layout.empty()) {
-    // The tags stay where the config's cameras were (tag_height_m: their mean height).
-    if (!(sc.tag_height_m > 0.0)) {
-      double z = 0.0;
-      for (const CameraConfig& c : cfg.cameras) z += c.xyz_m.z();
-      sc.tag_height_m = cfg.cameras.empty() ? 0.30 : z / static_cast<double>(cfg.cameras.size());
-    }
-    cfg.cameras = camera_layout(cfg.cameras, sc.family.camera_layout);
-  }
-  if (sc.family.force_side_left && cfg.side != Side::kLeft) {
-    cfg.side = Side::kLeft;  // the config mirrors the target and the detection region
-    mirror_cameras(cfg.cameras);
-  }
-  if (sc.family.lateral_for_side_right && cfg.side == Side::kLeft) {
-    mirror_scenario_laterally(sc);
-    sc.family.lateral_for_side_right = false;
-  }
-  double v = sc.speed.mode == SpeedProfile::Mode::kConstant ? sc.speed.constant_mps
-             : sc.speed.mode == SpeedProfile::Mode::kSteps
-                 ? sc.speed.speed_at(0.0, 1.0)
-                 : subject.speed_for_trial(sc.speed.trial);
-  v = std::max(v, 0.1);
-  for (const FamilyFit::Anchor& a : sc.family.anchors) {
-    double t = sc.start_delay_s + kGaitStartLagS + a.path_m / v + a.after_s;
-    // A stop anchored earlier on the path delays the walker by its duration: the walker
-    // slows over about a step and passes the stop's point by half a step (person.cpp), which
-    // the half step's ramp on restarting takes back.
-    for (const FamilyFit::Anchor& b : sc.family.anchors) {
-      const Event& e = sc.events[b.event];
-      if (e.type == EventType::kStop && b.path_m + v * b.after_s < a.path_m) t += e.duration_s;
-    }
-    sc.events[a.event].t_s = t;
-  }
-  sc.family.anchors.clear();  // timed once
 }
 
 }  // namespace canefollow::sim

@@ -173,6 +173,16 @@ const std::array<Subject, 3>& impaired_subjects() {
   return subjects;
 }
 
+const std::vector<std::string>& subject_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const Subject& s : paper_subjects()) n.push_back(s.name);
+    for (const Subject& s : impaired_subjects()) n.push_back(s.name);
+    return n;
+  }();
+  return names;
+}
+
 const Subject& subject_by_name(std::string_view name) {
   std::string upper(name);
   for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -182,7 +192,9 @@ const Subject& subject_by_name(std::string_view name) {
   for (const Subject& s : impaired_subjects()) {
     if (s.name == upper) return s;
   }
-  throw std::invalid_argument("subject '" + std::string(name) + "': allowed P1 .. P6, I1 .. I3");
+  std::string allowed;
+  for (const std::string& n : subject_names()) allowed += (allowed.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("subject '" + std::string(name) + "': allowed " + allowed);
 }
 
 }  // namespace canefollow::sim

@@ -163,7 +163,7 @@ TEST(Person, StanceAnkleStaysFixedUntilHeelOffThenRollsOverTheForefoot) {
   for (int i = 0; i < 2000; ++i) w.person.step(dt, 1.0);
   const GaitParameters& g = w.person.gait();
   const Subject& subj = w.person.subject();
-  // Hand-checked heel rise at 1.0 m/s for the 1.70 m reference subject (person.cpp,
+  // Hand-checked heel rise at 1.0 m/s for the 1.70 m reference subject (person_pose.cpp,
   // gait.cpp): forefoot pivot d = 0.076 x 1.70 = 0.1292 m ahead of the ankle, ankle height
   // a = 0.039 x 1.70 = 0.0663 m; toe-off foot angle = the shank's back lean
   // 50 x (1.0 / 1.3)^0.25 = 46.83 deg plus 15 deg of plantarflexion = 61.83 deg. The ankle

@@ -401,9 +401,9 @@ TEST(ConfigYaml, PartialFileOverridesOnlyTheKeysItNames) {
 // cameras[].device is the one camera key a file may leave out (docs/capture.md): empty means
 // /dev/video<index> to `canefollow run`.
 TEST(ConfigYaml, ACameraDeviceIsOptionalAndKeptWhenGiven) {
-  EXPECT_EQ(config_from_yaml_string(one_camera()).cameras[0].device, "");
+  EXPECT_EQ(config_from_yaml_string(one_camera())->cameras[0].device, "");
   EXPECT_EQ(config_from_yaml_string(one_camera({{"device", "/dev/v4l/by-id/usb-x-video-index0"}}))
-                .cameras[0]
+                ->cameras[0]
                 .device,
             "/dev/v4l/by-id/usb-x-video-index0");
   EXPECT_EQ(default_config().cameras[2].device, "/dev/video2");
@@ -530,8 +530,8 @@ TEST(ConfigErrors, UnknownKeyAtAnyLevelNamesTheKnownOnes) {
   EXPECT_EQ(error_of("base: {serial: {bauds: 9600}}"),
             "config: unknown key 'base.serial.bauds' (known: port, baud)");
   EXPECT_EQ(error_of(one_camera({{"fov_deg", "90"}})),
-            "config: unknown key 'cameras[0].fov_deg' (known: name, device, width, height, fx, "
-            "fy, cx, cy, distortion, X_body_cam)");
+            "config: unknown key 'cameras[0].fov_deg' (known: name, device, calibration, width, "
+            "height, fx, fy, cx, cy, distortion, X_body_cam)");
   EXPECT_EQ(error_of(one_camera({{"X_body_cam", "{xyz_m: [0, 0, 0], rpy_deg: [0, 0, 0], q: 1}"}})),
             "config: unknown key 'cameras[0].X_body_cam.q' (known: xyz_m, rpy_deg)");
 }
@@ -691,7 +691,7 @@ TEST(ConfigFile, NotYamlNamesTheLine) {
 TEST(ConfigFile, SeveralYamlDocumentsAreRefused) {
   EXPECT_EQ(error_of("rate_hz: 120\n---\nrate_hz: 100\n"),
             "config: the file holds 2 YAML documents (separated by ---); allowed: one");
-  EXPECT_EQ(config_from_yaml_string("---\nrate_hz: 100\n").rate_hz, 100.0);
+  EXPECT_EQ(config_from_yaml_string("---\nrate_hz: 100\n")->rate_hz, 100.0);
 }
 
 // Found by fuzz/config_fuzzer.cpp: yaml-cpp 0.7's LoadAll loops for ever, allocating (about
@@ -810,7 +810,7 @@ TEST(ConfigBounds, AbsurdValuesOfTheIssueAreRefused) {
   EXPECT_THAT(error_of("base: {serial: {baud: 12345}}"),
               StartsWith("config: base.serial.baud = 12345 is not a standard serial rate "
                          "(allowed: 9600, 19200, "));
-  EXPECT_EQ(config_from_yaml_string("base: {serial: {baud: 115200}}").base.serial.baud, 115200);
+  EXPECT_EQ(config_from_yaml_string("base: {serial: {baud: 115200}}")->base.serial.baud, 115200);
   // The command limiter refuses a stop harder than the acceleration cap.
   EXPECT_EQ(error_of("limits: {max_accel_mps2: 1, stop_decel_mps2: 1.5}"),
             "config: limits.stop_decel_mps2 = 1.5 must be <= limits.max_accel_mps2 = 1");
@@ -829,7 +829,7 @@ TEST(ConfigBounds, KeysTheConstructorsRefuseAreRefusedByTheTable) {
   EXPECT_EQ(error_of("control: {latency_s: 2}"), "config: control.latency_s = 2 must be in [0, 1]");
   EXPECT_EQ(error_of("fusion: {standing_width_m: 1}"),
             "config: fusion.standing_width_m = 1 must be in [0, 1)");
-  EXPECT_EQ(config_from_yaml_string("fusion: {standing_width_m: 0}").fusion.standing_width_m, 0.0);
+  EXPECT_EQ(config_from_yaml_string("fusion: {standing_width_m: 0}")->fusion.standing_width_m, 0.0);
 }
 
 // An image the detector would get 2 rows high after decimation crashed libapriltag in
@@ -884,7 +884,7 @@ TEST(ConfigFile, FileAboveOneMebibyteIsRefused) {
   const std::string fits =
       write_temp("fits.yaml", std::string(static_cast<std::size_t>(kMaxInputFileBytes) - 14, '#') +
                                   "\nrate_hz: 100\n");
-  EXPECT_EQ(load_config(fits).rate_hz, 100.0);
+  EXPECT_EQ(load_config(fits)->rate_hz, 100.0);
 }
 
 // Duplicate keys are found at any depth, also inside lists (the scenario loader uses the same

@@ -2,10 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <string>
 
-#include "canefollow/geometry/require.hpp"
+#include "canefollow/geometry/expects.hpp"
 
 namespace canefollow {
 
@@ -38,19 +37,15 @@ constexpr double kSlack = 1.0 + 1e-12;
 
 CommandLimiter::CommandLimiter(const LimitsConfig& limits, const BaseConfig& base)
     : lim_(limits), kin_(base), max_wheel_radps_(base.max_wheel_radps) {
-  require_positive("limits.max_speed_mps", limits.max_speed_mps);
-  require_positive("limits.max_wz_radps", limits.max_wz_radps);
-  require_positive("limits.max_accel_mps2", limits.max_accel_mps2);
-  require_positive("limits.max_alpha_radps2", limits.max_alpha_radps2);
-  require_positive("limits.max_jerk_mps3", limits.max_jerk_mps3);
-  require_positive("limits.max_angular_jerk_radps3", limits.max_angular_jerk_radps3);
-  require_positive("limits.stop_decel_mps2", limits.stop_decel_mps2);
-  require_positive("base.max_wheel_radps", base.max_wheel_radps);
-  if (limits.stop_decel_mps2 > limits.max_accel_mps2) {
-    throw std::invalid_argument(
-        "limits.stop_decel_mps2 = " + std::to_string(limits.stop_decel_mps2) +
-        ": must be <= limits.max_accel_mps2 = " + std::to_string(limits.max_accel_mps2));
-  }
+  // The parameter table's ranges of limits.* and base.max_wheel_radps (validate()).
+  CF_EXPECTS(limits.max_speed_mps > 0.0 && limits.max_wz_radps > 0.0, "limits: speeds > 0");
+  CF_EXPECTS(limits.max_accel_mps2 > 0.0 && limits.max_alpha_radps2 > 0.0,
+             "limits: accelerations > 0");
+  CF_EXPECTS(limits.max_jerk_mps3 > 0.0 && limits.max_angular_jerk_radps3 > 0.0,
+             "limits: jerks > 0");
+  CF_EXPECTS(limits.stop_decel_mps2 > 0.0 && limits.stop_decel_mps2 <= limits.max_accel_mps2,
+             "limits.stop_decel_mps2 in (0, limits.max_accel_mps2]");
+  CF_EXPECTS(base.max_wheel_radps > 0.0, "base.max_wheel_radps > 0");
 }
 
 void CommandLimiter::reset() noexcept {

@@ -2,29 +2,14 @@
 
 #include <cmath>
 #include <limits>
-#include <stdexcept>
-#include <string>
 
-#include "canefollow/geometry/require.hpp"
+#include "canefollow/geometry/expects.hpp"
 
 namespace canefollow {
 
 namespace {
 // The commanded motion counts as at rest below this (m/s, rad/s, and their rates).
 constexpr double kAtRestTol = 1e-4;
-
-double require_non_negative(const char* field, double value) {
-  if (!std::isfinite(value) || value < 0.0) {
-    throw std::invalid_argument(std::string(field) + " = " + std::to_string(value) +
-                                ": must be finite and >= 0");
-  }
-  return value;
-}
-
-double checked_positive(const char* field, double value) {
-  require_positive(field, value);
-  return value;
-}
 
 // The person's ground speed |u| from the apparent rate of P_hc in the body frame and the
 // robot's own twist: u = d/dt p + v + wz x p, wz x p = (-wz y, wz x) (following_controller.hpp).
@@ -73,15 +58,18 @@ CommandPipeline::CommandPipeline(const Config& cfg)
       kinematics_(cfg.base),
       max_wheel_radps_(cfg.base.max_wheel_radps),
       period_s_(cfg.dt_s()),
-      resume_window_s_(require_non_negative("safety.resume_window_s", cfg.safety.resume_window_s)),
-      catchup_margin_mps_(
-          checked_positive("safety.catchup_margin_mps", cfg.safety.catchup_margin_mps)),
+      resume_window_s_(cfg.safety.resume_window_s),
+      catchup_margin_mps_(cfg.safety.catchup_margin_mps),
       envelope_(resolve(cfg.control.envelope, cfg.method)),
-      envelope_speed_margin_mps_(checked_positive("control.envelope_speed_margin_mps",
-                                                  cfg.control.envelope_speed_margin_mps)),
-      envelope_wz_margin_radps_(checked_positive("control.envelope_wz_margin_radps",
-                                                 cfg.control.envelope_wz_margin_radps)),
-      target_radius_m_(std::hypot(cfg.target_body().x, cfg.target_body().y)) {}
+      envelope_speed_margin_mps_(cfg.control.envelope_speed_margin_mps),
+      envelope_wz_margin_radps_(cfg.control.envelope_wz_margin_radps),
+      target_radius_m_(std::hypot(cfg.target_body().x, cfg.target_body().y)) {
+  // The parameter table's ranges (validate()).
+  CF_EXPECTS(resume_window_s_ >= 0.0, "safety.resume_window_s >= 0");
+  CF_EXPECTS(catchup_margin_mps_ > 0.0, "safety.catchup_margin_mps > 0");
+  CF_EXPECTS(envelope_speed_margin_mps_ > 0.0 && envelope_wz_margin_radps_ > 0.0,
+             "control.envelope_*_margin > 0");
+}
 
 TickCommand CommandPipeline::step(double t_s, double dt_s, const ControlInputs& in) noexcept {
   TickCommand out;
@@ -99,9 +87,9 @@ TickCommand CommandPipeline::step(double t_s, double dt_s, const ControlInputs& 
   si.remote_stop = in.base.remote_stop;
   si.motor_fault = in.base.motor_fault;
   si.watchdog_tripped = in.base.watchdog_tripped;
-  si.force_x_n = in.base.force_x_n;
-  si.force_y_n = in.base.force_y_n;
-  si.force_z_n = in.base.force_z_n;
+  si.force_x_n = in.base.force_n.x();
+  si.force_y_n = in.base.force_n.y();
+  si.force_z_n = in.base.force_n.z();
   si.at_rest = limiter_.at_rest(kAtRestTol);
   const SafetyDecision d = supervisor_.step(t_s, si);
   out.state = d.state;

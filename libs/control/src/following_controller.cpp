@@ -1,33 +1,24 @@
 #include "canefollow/control/following_controller.hpp"
 
 #include <cmath>
-#include <stdexcept>
-#include <string>
+
+#include "canefollow/geometry/expects.hpp"
 
 namespace canefollow {
-
-namespace {
-double checked_latency(double latency_s) {
-  if (!std::isfinite(latency_s) || latency_s < 0.0 || latency_s > 1.0) {
-    throw std::invalid_argument("control.latency_s = " + std::to_string(latency_s) +
-                                ": must be in [0, 1] s");
-  }
-  return latency_s;
-}
-}  // namespace
 
 FollowingController::FollowingController(const Config& cfg)
     : target_(cfg.target_body()),
       feedforward_(resolve(cfg.control.feedforward, cfg.method)),
       latency_compensation_(resolve(cfg.control.latency_compensation, cfg.method)),
       turn_coupling_(resolve(cfg.control.turn_coupling, cfg.method)),
-      latency_s_(checked_latency(cfg.control.latency_s)),
-      pid_x_(cfg.control.pid_x, "control.pid_x"),
-      pid_y_(cfg.control.pid_y, "control.pid_y"),
-      pid_theta_(cfg.control.pid_theta, "control.pid_theta") {
-  if (!is_finite(target_)) {
-    throw std::invalid_argument("control.target: must be finite");
-  }
+      latency_s_(cfg.control.latency_s),
+      pid_x_(cfg.control.pid_x),
+      pid_y_(cfg.control.pid_y),
+      pid_theta_(cfg.control.pid_theta) {
+  // The parameter table's ranges (validate()): control.latency_s in [0, 1], control.target.*
+  // finite and bounded.
+  CF_EXPECTS(latency_s_ >= 0.0 && latency_s_ <= 1.0, "control.latency_s in [0, 1]");
+  CF_EXPECTS(is_finite(target_), "control.target finite");
 }
 
 void FollowingController::reset() noexcept {

@@ -2,29 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
-#include <string>
+
+#include "canefollow/geometry/expects.hpp"
 
 namespace canefollow {
 
-namespace {
-void check(const char* name, const char* field, double value, bool strictly_positive) {
-  const bool ok = std::isfinite(value) && (strictly_positive ? value > 0.0 : value >= 0.0);
-  if (!ok) {
-    throw std::invalid_argument(
-        std::string(name) + "." + field + " = " + std::to_string(value) +
-        (strictly_positive ? ": must be finite and > 0" : ": must be finite and >= 0"));
-  }
-}
-}  // namespace
-
-Pid::Pid(const PidAxisConfig& cfg, const char* name) : cfg_(cfg) {
-  check(name, "kp", cfg.kp, false);
-  check(name, "ki", cfg.ki, false);
-  check(name, "kd", cfg.kd, false);
-  check(name, "d_cutoff_hz", cfg.d_cutoff_hz, true);
-  check(name, "i_limit", cfg.i_limit, false);
-  check(name, "out_limit", cfg.out_limit, true);
+Pid::Pid(const PidAxisConfig& cfg) : cfg_(cfg) {
+  // The parameter table's ranges of control.pid_*.* (validate()).
+  CF_EXPECTS(cfg.kp >= 0.0 && cfg.ki >= 0.0 && cfg.kd >= 0.0, "pid gains >= 0");
+  CF_EXPECTS(cfg.d_cutoff_hz > 0.0, "pid d_cutoff_hz > 0");
+  CF_EXPECTS(cfg.i_limit >= 0.0 && cfg.out_limit > 0.0, "pid i_limit >= 0, out_limit > 0");
 }
 
 void Pid::reset() noexcept {

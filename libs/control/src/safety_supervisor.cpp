@@ -1,10 +1,9 @@
 #include "canefollow/control/safety_supervisor.hpp"
 
 #include <cmath>
-#include <stdexcept>
 #include <string>
 
-#include "canefollow/geometry/require.hpp"
+#include "canefollow/geometry/expects.hpp"
 
 namespace canefollow {
 
@@ -28,19 +27,15 @@ const char* to_string(SafetyState s) noexcept {
 
 SafetySupervisor::SafetySupervisor(const SafetyConfig& safety, const LimitsConfig& limits)
     : cfg_(safety), lim_(limits) {
-  require_positive("safety.lost_timeout_s", safety.lost_timeout_s);
-  require_positive("safety.reacquire_s", safety.reacquire_s);
-  require_positive("safety.reacquire_max_gap_s", safety.reacquire_max_gap_s);
-  require_positive("safety.handle_force_limit_n", safety.handle_force_limit_n);
-  require_positive("safety.handle_force_release_n", safety.handle_force_release_n);
-  require_positive("limits.stop_decel_mps2", limits.stop_decel_mps2);
-  require_positive("limits.max_accel_mps2", limits.max_accel_mps2);
-  if (safety.handle_force_release_n > safety.handle_force_limit_n) {
-    throw std::invalid_argument(
-        "safety.handle_force_release_n = " + std::to_string(safety.handle_force_release_n) +
-        ": must be <= safety.handle_force_limit_n = " +
-        std::to_string(safety.handle_force_limit_n));
-  }
+  // The parameter table's ranges of safety.* and limits.* (validate()).
+  CF_EXPECTS(safety.lost_timeout_s > 0.0, "safety.lost_timeout_s > 0");
+  CF_EXPECTS(safety.reacquire_s > 0.0 && safety.reacquire_max_gap_s > 0.0,
+             "safety.reacquire_s, safety.reacquire_max_gap_s > 0");
+  CF_EXPECTS(safety.handle_force_release_n > 0.0 &&
+                 safety.handle_force_release_n < safety.handle_force_limit_n,
+             "safety.handle_force_release_n in (0, safety.handle_force_limit_n)");
+  CF_EXPECTS(limits.stop_decel_mps2 > 0.0 && limits.max_accel_mps2 > 0.0,
+             "limits.stop_decel_mps2, limits.max_accel_mps2 > 0");
 }
 
 std::size_t SafetySupervisor::retained_events() const {

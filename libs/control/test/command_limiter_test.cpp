@@ -1,17 +1,25 @@
 #include "canefollow/control/command_limiter.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <random>
-#include <stdexcept>
+#include <string>
 
+#include "canefollow/config/validated_config.hpp"
 #include "limit_checker.hpp"
 
 namespace canefollow {
 namespace {
+
+/// validate() of `cfg` (libs/config, the parameter table) throws ConfigError with `message`.
+void expect_table_refuses(const Config& cfg, const std::string& message) {
+  EXPECT_THAT([&cfg] { (void)validate(cfg); },
+              testing::ThrowsMessage<ConfigError>(testing::StrEq(message)));
+}
 
 constexpr double kDt = 1.0 / 120.0;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
@@ -171,18 +179,17 @@ TEST(CommandLimiter, SeededGarbageNeverBreaksALimit) {
               chk.max_speed_seen, chk.max_accel_seen, chk.max_jerk_seen);
 }
 
-TEST(CommandLimiter, RejectsBadLimitsNamingTheField) {
-  LimitsConfig lim;
-  lim.max_jerk_mps3 = 0.0;
-  try {
-    CommandLimiter l(lim, BaseConfig{});
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("limits.max_jerk_mps3"), std::string::npos);
-  }
-  LimitsConfig lim2;
-  lim2.stop_decel_mps2 = 10.0;
-  EXPECT_THROW(CommandLimiter(lim2, BaseConfig{}), std::invalid_argument);
+// The limiter's ranges are the parameter table's (the constructor only asserts them): a jerk
+// cap of 0 and a stop deceleration above the acceleration cap are refused there, naming the
+// key, the value and the allowed range (libs/config/src/config_params_control.cpp).
+TEST(CommandLimiter, TheTableRefusesAZeroJerkCapAndAStopHarderThanTheAccelerationCap) {
+  Config cfg = default_config();
+  cfg.limits.max_jerk_mps3 = 0.0;
+  expect_table_refuses(cfg, "config: limits.max_jerk_mps3 = 0 must be in [0.1, 1000]");
+  cfg = default_config();
+  cfg.limits.stop_decel_mps2 = 10.0;  // the default max_accel_mps2 is 4
+  expect_table_refuses(cfg,
+                       "config: limits.stop_decel_mps2 = 10 must be <= limits.max_accel_mps2 = 4");
 }
 
 }  // namespace

@@ -266,7 +266,7 @@ TEST(CommandPipeline, SeededGarbageKeepsEveryLimitAndNoNan) {
     in.loop_stalled = u01(rng) < 0.0005;
     in.base.link_ok = u01(rng) > 0.0005;
     in.base.motor_fault = u01(rng) < 0.0002;
-    in.base.force_x_n = garbage(force);
+    in.base.force_n.x() = garbage(force);
     in.base.w_meas_radps = {garbage(0.0), garbage(0.0), garbage(0.0), garbage(0.0)};
     const TickCommand c = p.step(t, kDt, in);
     events += c.has_event ? 1 : 0;

@@ -1,5 +1,6 @@
 #include "canefollow/control/following_controller.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +8,9 @@
 #include <deque>
 #include <functional>
 #include <limits>
-#include <stdexcept>
+#include <string>
+
+#include "canefollow/config/validated_config.hpp"
 
 namespace canefollow {
 namespace {
@@ -154,10 +157,17 @@ TEST(FollowingController, NonFiniteInputsGiveFiniteCommands) {
   EXPECT_TRUE(is_finite(c.step(kNan, in)));
 }
 
-TEST(FollowingController, RejectsNegativeLatency) {
-  Config cfg;
+// control.latency_s's range is the parameter table's (the constructor only asserts it).
+TEST(FollowingController, TheTableRefusesANegativeOrTooLongLatency) {
+  Config cfg = default_config();
   cfg.control.latency_s = -0.01;
-  EXPECT_THROW(FollowingController c(cfg), std::invalid_argument);
+  EXPECT_THAT([&cfg] { (void)validate(cfg); },
+              testing::ThrowsMessage<ConfigError>(
+                  testing::StrEq("config: control.latency_s = -0.01 must be in [0, 1]")));
+  cfg.control.latency_s = 1.5;
+  EXPECT_THAT([&cfg] { (void)validate(cfg); },
+              testing::ThrowsMessage<ConfigError>(
+                  testing::StrEq("config: control.latency_s = 1.5 must be in [0, 1]")));
 }
 
 // ---------------------------------------------------------------------------------------

@@ -1,13 +1,22 @@
 #include "canefollow/control/pid.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
-#include <stdexcept>
+#include <string>
+
+#include "canefollow/config/validated_config.hpp"
 
 namespace canefollow {
 namespace {
+
+/// validate() of `cfg` (libs/config, the parameter table) throws ConfigError with `message`.
+void expect_table_refuses(const Config& cfg, const std::string& message) {
+  EXPECT_THAT([&cfg] { (void)validate(cfg); },
+              testing::ThrowsMessage<ConfigError>(testing::StrEq(message)));
+}
 
 PidAxisConfig gains(double kp, double ki, double kd, double d_cutoff_hz, double i_limit,
                     double out_limit) {
@@ -108,15 +117,20 @@ TEST(Pid, NonFiniteInputsReturnZeroAndKeepState) {
   EXPECT_TRUE(std::isfinite(pid.update(1e300, 0.0, 1e-300)));
 }
 
-TEST(Pid, RejectsNegativeGainNamingTheField) {
-  try {
-    Pid pid(gains(-1.0, 0.0, 0.0, 10.0, 0.0, 1.0), "control.pid_x");
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("control.pid_x.kp = -1"), std::string::npos);
-  }
-  EXPECT_THROW(Pid(gains(1.0, 0.0, 0.0, 0.0, 0.0, 1.0)), std::invalid_argument);
-  EXPECT_THROW(Pid(gains(1.0, 0.0, 0.0, 10.0, 0.0, 0.0)), std::invalid_argument);
+// Pid's ranges are the parameter table's (the constructor only asserts them): a negative
+// gain, a derivative cutoff of 0 or an output cap of 0 is refused there, naming the key, the
+// value and the allowed range (the rows of control.pid_*, libs/config/src/
+// config_params_control.cpp).
+TEST(Pid, TheTableRefusesANegativeGainAZeroCutoffAndAZeroOutputCap) {
+  Config cfg = default_config();
+  cfg.control.pid_x.kp = -1.0;
+  expect_table_refuses(cfg, "config: control.pid_x.kp = -1 must be in [0, 100]");
+  cfg = default_config();
+  cfg.control.pid_y.d_cutoff_hz = 0.0;
+  expect_table_refuses(cfg, "config: control.pid_y.d_cutoff_hz = 0 must be >= 0.1 Hz");
+  cfg = default_config();
+  cfg.control.pid_theta.out_limit = 0.0;
+  expect_table_refuses(cfg, "config: control.pid_theta.out_limit = 0 must be in [0.01, 10]");
 }
 
 }  // namespace

@@ -1,12 +1,22 @@
 #include "canefollow/control/safety_supervisor.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <limits>
+#include <string>
+
+#include "canefollow/config/validated_config.hpp"
 
 namespace canefollow {
 namespace {
+
+/// validate() of `cfg` (libs/config, the parameter table) throws ConfigError with `message`.
+void expect_table_refuses(const Config& cfg, const std::string& message) {
+  EXPECT_THAT([&cfg] { (void)validate(cfg); },
+              testing::ThrowsMessage<ConfigError>(testing::StrEq(message)));
+}
 
 constexpr double kDt = 1.0 / 120.0;
 
@@ -467,10 +477,18 @@ TEST(SafetySupervisor, StateNamesMatchTheLogColumn) {
   EXPECT_STREQ(to_string(SafetyState::kFault), "fault");
 }
 
-TEST(SafetySupervisor, RejectsReleaseAboveLimit) {
-  SafetyConfig cfg;
-  cfg.handle_force_release_n = 200.0;
-  EXPECT_THROW(SafetySupervisor(cfg, LimitsConfig{}), std::invalid_argument);
+// The supervisor's ranges are the parameter table's (the constructor only asserts them): a
+// release force not below the limit is refused there (libs/config/src/config_params_safety.cpp).
+TEST(SafetySupervisor, TheTableRefusesAReleaseForceNotBelowTheLimit) {
+  Config cfg = default_config();
+  cfg.safety.handle_force_release_n = 200.0;  // the default limit is 120 N
+  expect_table_refuses(cfg,
+                       "config: safety.handle_force_release_n = 200 must be below "
+                       "safety.handle_force_limit_n = 120 N");
+  cfg.safety.handle_force_release_n = 120.0;
+  expect_table_refuses(cfg,
+                       "config: safety.handle_force_release_n = 120 must be below "
+                       "safety.handle_force_limit_n = 120 N");
 }
 
 }  // namespace

@@ -2,31 +2,18 @@
 
 #include <cmath>
 #include <complex>
-#include <sstream>
-#include <stdexcept>
 
+#include "canefollow/geometry/expects.hpp"
 #include "canefollow/geometry/geometry.hpp"
 
 namespace canefollow {
 
 ButterworthDesign::ButterworthDesign(int order, double cutoff_hz, double sample_rate_hz) {
-  if (!(sample_rate_hz > 0.0) || !std::isfinite(sample_rate_hz)) {
-    std::ostringstream os;
-    os << "rate_hz = " << sample_rate_hz << " is invalid: it must be finite and > 0";
-    throw std::invalid_argument(os.str());
-  }
-  if (order < 1 || order > kMaxOrder) {
-    std::ostringstream os;
-    os << "filter.order = " << order << " is out of range: allowed 1 to " << kMaxOrder;
-    throw std::invalid_argument(os.str());
-  }
-  const double nyquist_hz = 0.5 * sample_rate_hz;
-  if (!(cutoff_hz > 0.0 && cutoff_hz < nyquist_hz)) {
-    std::ostringstream os;
-    os << "filter.cutoff_hz = " << cutoff_hz << " is out of range: allowed 0 < cutoff_hz < "
-       << nyquist_hz << " (half of rate_hz = " << sample_rate_hz << ")";
-    throw std::invalid_argument(os.str());
-  }
+  // The parameter table's ranges of rate_hz, filter.order and filter.cutoff_hz (validate()).
+  CF_EXPECTS(sample_rate_hz > 0.0 && std::isfinite(sample_rate_hz), "rate_hz finite and > 0");
+  CF_EXPECTS(order >= 1 && order <= kMaxOrder, "filter.order in [1, kMaxOrder]");
+  CF_EXPECTS(cutoff_hz > 0.0 && cutoff_hz < 0.5 * sample_rate_hz,
+             "filter.cutoff_hz in (0, rate_hz / 2)");
   order_ = order;
   n_sections_ = (order + 1) / 2;
   const double fs2 = 2.0 * sample_rate_hz;

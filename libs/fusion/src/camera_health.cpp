@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <stdexcept>
 
 #include "canefollow/fusion/tag_to_leg.hpp"
+#include "canefollow/geometry/expects.hpp"
 
 namespace canefollow {
 
@@ -19,21 +19,12 @@ const char* to_string(CameraHealthKind kind) noexcept {
   return "?";
 }
 
-namespace {
-
-void require_positive(double v, const char* key) {
-  if (!(v > 0.0) || !std::isfinite(v))
-    throw std::invalid_argument(std::string(key) + " = " + std::to_string(v) + " must be > 0");
-}
-
-}  // namespace
-
 CameraHealthMonitor::CameraHealthMonitor(const Config& config) : cfg_(config.health) {
-  require_positive(cfg_.frame_timeout_s, "health.frame_timeout_s");
-  require_positive(cfg_.no_tags_timeout_s, "health.no_tags_timeout_s");
-  require_positive(cfg_.leg_recent_s, "health.leg_recent_s");
-  require_positive(cfg_.max_range_m, "health.max_range_m");
-  require_positive(cfg_.max_view_angle_deg, "health.max_view_angle_deg");
+  // The parameter table's ranges of health.* and cameras[].* (validate()).
+  CF_EXPECTS(cfg_.frame_timeout_s > 0.0 && cfg_.no_tags_timeout_s > 0.0 && cfg_.leg_recent_s > 0.0,
+             "health timeouts > 0");
+  CF_EXPECTS(cfg_.max_range_m > 0.0 && cfg_.max_view_angle_deg > 0.0,
+             "health.max_range_m, health.max_view_angle_deg > 0");
   cos_max_view_ = std::cos(deg_to_rad(cfg_.max_view_angle_deg));
   for (int slot = 0; slot < 2; ++slot) {
     // The tag's z axis points into the tag (AprilTag convention): its face looks along -z.
@@ -45,9 +36,8 @@ CameraHealthMonitor::CameraHealthMonitor(const Config& config) : cfg_(config.hea
     n_leg_tag_[static_cast<std::size_t>(slot)] = -X_leg_tag.linear().col(2);
   }
   for (const CameraConfig& c : config.cameras) {
-    if (c.width <= 0 || c.height <= 0 || !(c.fx > 0.0) || !(c.fy > 0.0))
-      throw std::invalid_argument("camera " + c.name +
-                                  ": image size and focal lengths must be > 0");
+    CF_EXPECTS(c.width > 0 && c.height > 0 && c.fx > 0.0 && c.fy > 0.0,
+               "cameras[]: image size and focal lengths > 0");
     Camera cam;
     cam.name = c.name;
     cam.X_cam_body = c.X_body_cam().inverse();

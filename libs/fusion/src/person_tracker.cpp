@@ -256,8 +256,7 @@ bool PersonTracker::observe_stance(double t_s, const Vec2& p_odom_left,
 
 Pose2 PersonTracker::pose_at(double t_s) const noexcept {
   if (!initialised_) {
-    const double nan = std::nan("");
-    return {nan, nan, nan};
+    return kNanPose2;
   }
   const double dt = std::max(0.0, t_s - t_s_);
   double a = 0.0, b = 1.0;

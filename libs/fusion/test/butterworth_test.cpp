@@ -7,8 +7,10 @@
 
 #include <cmath>
 #include <complex>
-#include <stdexcept>
+#include <string>
 
+#include "canefollow/config/config.hpp"
+#include "canefollow/config/validated_config.hpp"
 #include "canefollow/geometry/geometry.hpp"
 
 namespace canefollow {
@@ -93,22 +95,40 @@ TEST(Butterworth, StreamingMatchesTheDirectFormDifferenceEquation) {
   }
 }
 
-TEST(Butterworth, RefusesTheCutoffAtOrAboveNyquistNamingTheField) {
+/// What validate() (libs/config, the parameter table) says of the default configuration
+/// with the filter's order and cutoff changed: its ConfigError's text, or "accepted".
+std::string table_verdict(int order, double cutoff_hz) {
+  Config cfg = default_config();  // rate_hz 120
+  cfg.filter.order = order;
+  cfg.filter.cutoff_hz = cutoff_hz;
+  try {
+    (void)validate(cfg);
+    return "accepted";
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+}
+
+// The design's ranges are the parameter table's (the constructor only asserts them): a
+// cutoff at or above Nyquist or not above 0 is refused there, naming the key, the value and
+// the bound; just below Nyquist both accept it.
+TEST(Butterworth, TheTableRefusesTheCutoffAtOrAboveNyquistNamingTheField) {
   // The paper's 100 Hz at 120 Hz (spec/system.md section 3, item 7).
-  EXPECT_THAT([] { ButterworthDesign(2, 100.0, 120.0); },
-              testing::ThrowsMessage<std::invalid_argument>(testing::AllOf(
-                  testing::HasSubstr("filter.cutoff_hz = 100"), testing::HasSubstr("< 60"))));
-  EXPECT_THROW(ButterworthDesign(2, 60.0, 120.0), std::invalid_argument);
-  EXPECT_THROW(ButterworthDesign(2, 0.0, 120.0), std::invalid_argument);
-  EXPECT_THROW(ButterworthDesign(2, -1.0, 120.0), std::invalid_argument);
+  EXPECT_EQ(table_verdict(2, 100.0),
+            "config: filter.cutoff_hz = 100 must be below rate_hz / 2 = 60 Hz");
+  EXPECT_EQ(table_verdict(2, 60.0),
+            "config: filter.cutoff_hz = 60 must be below rate_hz / 2 = 60 Hz");
+  EXPECT_EQ(table_verdict(2, 0.0), "config: filter.cutoff_hz = 0 must be >= 0.1 Hz");
+  EXPECT_EQ(table_verdict(2, -1.0), "config: filter.cutoff_hz = -1 must be >= 0.1 Hz");
+  EXPECT_EQ(table_verdict(2, 59.9), "accepted");
   EXPECT_NO_THROW(ButterworthDesign(2, 59.9, 120.0));
 }
 
-TEST(Butterworth, RefusesAnOrderOutsideOneToEight) {
-  EXPECT_THAT([] { ButterworthDesign(0, 6.0, 120.0); },
-              testing::ThrowsMessage<std::invalid_argument>(
-                  testing::HasSubstr("filter.order = 0 is out of range: allowed 1 to 8")));
-  EXPECT_THROW(ButterworthDesign(9, 6.0, 120.0), std::invalid_argument);
+TEST(Butterworth, TheTableRefusesAnOrderOutsideOneToEight) {
+  EXPECT_EQ(table_verdict(0, 6.0), "config: filter.order = 0 must be in [1, 8]");
+  EXPECT_EQ(table_verdict(9, 6.0), "config: filter.order = 9 must be in [1, 8]");
+  EXPECT_EQ(table_verdict(ButterworthDesign::kMaxOrder, 6.0), "accepted");
+  EXPECT_NO_THROW(ButterworthDesign(ButterworthDesign::kMaxOrder, 6.0, 120.0));
 }
 
 }  // namespace

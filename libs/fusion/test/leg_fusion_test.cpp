@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <random>
 
+#include "canefollow/config/validated_config.hpp"
 #include "canefollow/perception/pose.hpp"
 #include "synthetic_tags.hpp"
 
@@ -568,10 +569,17 @@ TEST(LegFusionVelocity, PersonVelocityIsTheWalkingSpeedInBothMethods) {
   }
 }
 
-TEST(LegFusionConfig, RefusesTheCutoffAtNyquist) {
+// The filter's range is the parameter table's (the constructors only assert it): the paper's
+// cutoff of 100 Hz at 120 Hz is refused there, naming the key, the value and the bound.
+TEST(LegFusionConfig, TheTableRefusesTheCutoffAboveNyquist) {
   Config cfg = default_config();
   cfg.filter.cutoff_hz = 100.0;  // the paper's value at 120 Hz
-  EXPECT_THROW(LegFusion{cfg}, std::invalid_argument);
+  try {
+    (void)validate(cfg);
+    ADD_FAILURE() << "the table accepted filter.cutoff_hz = 100 at 120 Hz";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "config: filter.cutoff_hz = 100 must be below rate_hz / 2 = 60 Hz");
+  }
 }
 
 }  // namespace

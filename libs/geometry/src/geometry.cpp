@@ -54,7 +54,7 @@ double circular_mean(std::span<const double> angles_rad) {
   }
   if (angles_rad.empty() ||
       std::hypot(sum_sin, sum_cos) < 1e-12 * static_cast<double>(angles_rad.size()))
-    return std::nan("");
+    return kNan;
   return std::atan2(sum_sin, sum_cos);
 }
 

@@ -10,8 +10,6 @@
 
 namespace canefollow {
 
-namespace {}  // namespace
-
 bool is_finite(const BodyTwist& v) {
   return std::isfinite(v.vx_mps) && std::isfinite(v.vy_mps) && std::isfinite(v.wz_radps);
 }

@@ -44,7 +44,7 @@ void ErrorAccumulator::add(double ex_m, double ey_m, double etheta_rad) {
 }
 
 double p95_nearest_rank(std::vector<double>& values) {
-  if (values.empty()) return std::nan("");
+  if (values.empty()) return kNan;
   const std::size_t rank =
       static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(values.size())));
   const auto nth = values.begin() + static_cast<std::ptrdiff_t>(std::max<std::size_t>(rank, 1) - 1);
@@ -56,12 +56,11 @@ ErrorStats ErrorAccumulator::stats() const {
   ErrorStats s;
   s.samples = n_;
   if (n_ == 0) {
-    const double nan = std::nan("");
-    s.x_mean_abs_m = s.y_mean_abs_m = s.theta_mean_abs_deg = s.xy_mean_m = nan;
-    s.x_rms_m = s.y_rms_m = s.theta_rms_deg = nan;
-    s.x_mean_m = s.y_mean_m = s.theta_mean_deg = nan;
-    s.xy_p95_m = s.xy_max_m = s.theta_p95_deg = s.theta_max_deg = nan;
-    s.xy_mean_offset_removed_m = nan;
+    s.x_mean_abs_m = s.y_mean_abs_m = s.theta_mean_abs_deg = s.xy_mean_m = kNan;
+    s.x_rms_m = s.y_rms_m = s.theta_rms_deg = kNan;
+    s.x_mean_m = s.y_mean_m = s.theta_mean_deg = kNan;
+    s.xy_p95_m = s.xy_max_m = s.theta_p95_deg = s.theta_max_deg = kNan;
+    s.xy_mean_offset_removed_m = kNan;
     return s;
   }
   const double n = static_cast<double>(n_);
@@ -77,7 +76,7 @@ ErrorStats ErrorAccumulator::stats() const {
   s.theta_mean_deg = rad_to_deg(sum_theta_ / n);
   s.xy_max_m = max_xy_;
   s.theta_max_deg = rad_to_deg(max_abs_theta_);
-  s.xy_p95_m = s.theta_p95_deg = s.xy_mean_offset_removed_m = std::nan("");
+  s.xy_p95_m = s.theta_p95_deg = s.xy_mean_offset_removed_m = kNan;
   if (!samples_.empty()) {
     std::vector<double> xy, theta;
     xy.reserve(samples_.size());
@@ -111,7 +110,7 @@ PooledSignedMean pooled_signed_mean(const std::vector<ErrorStats>& trials) {
     ++m.trials;
   }
   if (m.samples == 0) {
-    m.x_m = m.y_m = m.theta_deg = std::nan("");
+    m.x_m = m.y_m = m.theta_deg = kNan;
     return m;
   }
   const double n = static_cast<double>(m.samples);

@@ -26,7 +26,7 @@ void TransientTracker::open(TransientKind kind, const TransientTick& tick) {
   e.window_start_s = tick.t_s;
   e.t_overshoot_s = tick.t_s;
   e.window_end_s = tick.t_s;
-  e.recovery_s = std::nan("");
+  e.recovery_s = kNan;
   if (kind == TransientKind::kStop) {
     // The person slowing down before the stop: the ticks of the last lookback_s.
     for (std::size_t k = ring_size_; k > 0; --k) {
@@ -37,7 +37,7 @@ void TransientTracker::open(TransientKind kind, const TransientTick& tick) {
     }
   }
   events_.push_back(e);
-  run_start_s_.push_back(std::nan(""));
+  run_start_s_.push_back(kNan);
 }
 
 void TransientTracker::overshoot(TransientEvent& e, const TransientTick& tick) const {
@@ -82,7 +82,7 @@ void TransientTracker::add(const TransientTick& tick) {
     if (e.recovery_open) {
       double& run = run_start_s_[i];
       if (!under) {
-        run = std::nan("");
+        run = kNan;
       } else {
         if (std::isnan(run)) run = tick.t_s;
         if (tick.t_s - run >= p_.recovered_hold_s - 1e-9) {
@@ -105,8 +105,8 @@ void TransientTracker::add(const TransientTick& tick) {
 TransientSummary summarize(const std::vector<TransientEvent>& events) {
   TransientSummary s;
   s.events = events.size();
-  s.max_overshoot_m = events.empty() ? std::nan("") : 0.0;
-  s.max_recovery_s = std::nan("");
+  s.max_overshoot_m = events.empty() ? kNan : 0.0;
+  s.max_recovery_s = kNan;
   for (const TransientEvent& e : events) {
     (e.kind == TransientKind::kStop ? s.stops : s.stumbles) += 1;
     s.max_overshoot_m = std::max(s.max_overshoot_m, e.overshoot_m);

@@ -27,8 +27,6 @@ cv::Mat distortion_coeffs(const CameraConfig& camera) {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 // Enough iterations that undistortion inverts OpenCV's distortion model to ~1e-12 for the
 // moderate distortion of real lenses (the default of 5 iterations leaves ~1e-4 px).
 const cv::TermCriteria kUndistortCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100,
@@ -85,7 +83,7 @@ std::vector<Vec2> undistort_to_normalized(const std::vector<Vec2>& pixels,
 
 std::vector<Vec2> project_to_pixels(const std::vector<Vec3>& p_cam_points,
                                     const CameraConfig& camera) {
-  std::vector<Vec2> out(p_cam_points.size(), Vec2(kNaN, kNaN));
+  std::vector<Vec2> out(p_cam_points.size(), Vec2(kNan, kNan));
   std::vector<cv::Point3d> front;
   std::vector<size_t> index;
   for (size_t i = 0; i < p_cam_points.size(); ++i) {

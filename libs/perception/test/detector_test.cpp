@@ -325,7 +325,7 @@ TEST(Detector, AcceptsEveryDetectorKeyAtBothEndsOfTheTablesRange) {
       ++checked;
     }
   }
-  EXPECT_EQ(checked, 2 * 12);  // the 12 numeric detector keys
+  EXPECT_EQ(checked, 2 * 14);  // the 14 numeric detector keys (with full_search_hz, window_px)
   // Every quad-threshold key at its upper bound at once still runs.
   DetectorConfig c;
   c.min_white_black_diff = 255;

@@ -6,108 +6,25 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 #include "canefollow/perception/detector.hpp"
 #include "canefollow/perception/opencv_camera.hpp"
 #include "canefollow/perception/pose.hpp"
+#include "render_internal.hpp"
 
 namespace canefollow::sim {
 namespace {
+
+using render_detail::apply_camera_effects;
+using render_detail::line_kernel;
+using render_detail::smeared_coverage;
 
 constexpr int kSupersample = 2;     // the ideal canvas is drawn at this scale, then averaged
 constexpr int kTexelsPerCell = 8;   // bitmap upsampling, so bilinear warps keep sharp edges
 constexpr double kNearZ_m = 0.02;   // points closer than this to the camera plane are culled
 constexpr int kCircleSamples = 24;  // per end circle of a cylinder's silhouette
-
-// A normalised linear motion-blur kernel of `length_px` along `angle_rad` (an odd square).
-cv::Mat line_kernel(double length_px, double angle_rad) {
-  const int len = static_cast<int>(std::ceil(length_px));
-  const int ksize = 2 * (len / 2) + 1;
-  cv::Mat kernel = cv::Mat::zeros(ksize, ksize, CV_32F);
-  const double c = 0.5 * (ksize - 1);
-  const double dx = std::cos(angle_rad);
-  const double dy = std::sin(angle_rad);
-  const int steps = 4 * ksize;
-  for (int i = 0; i <= steps; ++i) {
-    const double t = (static_cast<double>(i) / steps - 0.5) * length_px;
-    const int kx = std::clamp(static_cast<int>(std::lround(c + t * dx)), 0, ksize - 1);
-    const int ky = std::clamp(static_cast<int>(std::lround(c + t * dy)), 0, ksize - 1);
-    kernel.at<float>(ky, kx) += 1.0f;
-  }
-  kernel /= cv::sum(kernel)[0];
-  return kernel;
-}
-
-// The coverage (0-255) over canvas rectangle `box` of the convex polygon `hull` (canvas
-// pixels) smeared by `length_px` along `angle_rad`: drawn in a frame whose x runs along the
-// motion, box-filtered along x (linear motion blur, cost independent of its length), and
-// resampled back. The rotated frame holds the box and half the smear on every side, so the
-// polygon beyond the box (or the canvas) still smears into it.
-cv::Mat smeared_coverage(const std::vector<cv::Point>& hull, const cv::Rect& box, double length_px,
-                         double angle_rad) {
-  const double c = std::cos(angle_rad);
-  const double s = std::sin(angle_rad);
-  const double cx = box.x + 0.5 * (box.width - 1);
-  const double cy = box.y + 0.5 * (box.height - 1);
-  // The box's bounding rectangle in the rotated frame, widened by the smear along x.
-  const int side_x =
-      static_cast<int>(std::ceil(std::abs(c) * box.width + std::abs(s) * box.height + length_px)) +
-      4;
-  const int side_y =
-      static_cast<int>(std::ceil(std::abs(s) * box.width + std::abs(c) * box.height)) + 4;
-  const double half = 0.5 * (side_x - 1);
-  const double half_y = 0.5 * (side_y - 1);
-  // Canvas -> rotated frame: r = R(-angle) (p - centre) + (half, half_y).
-  constexpr int kShift = 4;  // sub-pixel vertices (1/16 px)
-  std::vector<cv::Point> rotated;
-  rotated.reserve(hull.size());
-  for (const cv::Point& p : hull) {
-    const double dx = p.x - cx;
-    const double dy = p.y - cy;
-    rotated.emplace_back(cvRound((c * dx + s * dy + half) * (1 << kShift)),
-                         cvRound((-s * dx + c * dy + half_y) * (1 << kShift)));
-  }
-  cv::Mat frame = cv::Mat::zeros(side_y, side_x, CV_8UC1);
-  cv::fillConvexPoly(frame, rotated, cv::Scalar::all(255), cv::LINE_AA, kShift);
-  const int len = std::max(1, static_cast<int>(std::lround(length_px)));
-  cv::blur(frame, frame, cv::Size(len, 1), cv::Point(-1, -1), cv::BORDER_CONSTANT);
-  // Box pixel (u, v) -> rotated frame (the inverse map warpAffine samples).
-  const cv::Matx23d box_to_frame(c, s, c * (box.x - cx) + s * (box.y - cy) + half, -s, c,
-                                 -s * (box.x - cx) + c * (box.y - cy) + half_y);
-  cv::Mat out;
-  cv::warpAffine(frame, out, box_to_frame, box.size(), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                 cv::BORDER_CONSTANT, cv::Scalar::all(0));
-  return out;
-}
-
-// A normalised 1-D Gaussian kernel whose discrete variance is sigma_px^2: the sampled
-// Gaussian's parameter is searched for, as below about 0.8 px a sampled Gaussian of sigma s
-// has a variance well under s^2 (0.145 px^2 for s = 0.45).
-cv::Mat psf_kernel(double sigma_px) {
-  const int radius = static_cast<int>(std::ceil(3.0 * sigma_px)) + 1;
-  const auto kernel = [radius](double s) {
-    cv::Mat k(2 * radius + 1, 1, CV_64F);
-    for (int i = -radius; i <= radius; ++i)
-      k.at<double>(i + radius) = std::exp(-0.5 * i * i / (s * s));
-    return cv::Mat(k / cv::sum(k)[0]);
-  };
-  const auto variance = [radius](const cv::Mat& k) {
-    double v = 0.0;
-    for (int i = -radius; i <= radius; ++i) v += k.at<double>(i + radius) * i * i;
-    return v;
-  };
-  double lo = 0.05, hi = 2.0 * sigma_px + 0.1;
-  for (int it = 0; it < 50; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (variance(kernel(mid)) < sigma_px * sigma_px ? lo : hi) = mid;
-  }
-  cv::Mat k;
-  kernel(0.5 * (lo + hi)).convertTo(k, CV_32F);
-  return k;
-}
 
 struct Primitive {
   double depth_m = 0.0;
@@ -121,11 +38,6 @@ cv::Point2d pinhole(const CameraConfig& c, const Vec3& p) {
 }
 
 }  // namespace
-
-double CameraEffects::noise_sigma_grey(double signal_grey) const {
-  const double k = grey_per_electron();
-  return std::sqrt(k * read_noise_e * k * read_noise_e + k * std::max(0.0, signal_grey));
-}
 
 Renderer::Renderer(const CameraConfig& camera, const std::string& family)
     : camera_(camera), family_(family) {
@@ -299,7 +211,6 @@ cv::Mat Renderer::render(const Pose3& X_cam_world, const std::vector<RenderTag>&
   std::sort(prims.begin(), prims.end(),
             [](const Primitive& p, const Primitive& q) { return p.depth_m > q.depth_m; });
 
-  const double gain = settings.lighting_gain;
   // Scene brightness is applied at the end; tag grey levels map 0 -> black, 255 -> white.
   cv::Mat lut(1, 256, CV_8UC1);
   for (int i = 0; i < 256; ++i) {
@@ -433,76 +344,7 @@ cv::Mat Renderer::render(const Pose3& X_cam_world, const std::vector<RenderTag>&
                         camera_.height);
     image = ideal(view);
   }
-
-  cv::Mat f;
-  if (fx.lens_blur_sigma_px <= 0.0 && fx.vignetting_corner == 1.0) {
-    image.convertTo(f, CV_32F, gain);
-  } else {
-    image.convertTo(f, CV_32F);
-    if (fx.lens_blur_sigma_px > 0.0) {
-      // The point spread function's sigma grows from the axis to the corner: the image
-      // blurred at both, blended by the squared radius.
-      cv::Mat centre;
-      const cv::Mat k_centre = psf_kernel(fx.lens_blur_sigma_px);
-      cv::sepFilter2D(f, centre, -1, k_centre, k_centre, cv::Point(-1, -1), 0.0,
-                      cv::BORDER_REPLICATE);
-      if (fx.lens_blur_corner_sigma_px > fx.lens_blur_sigma_px) {
-        cv::Mat corner;
-        const cv::Mat k_corner = psf_kernel(fx.lens_blur_corner_sigma_px);
-        cv::sepFilter2D(f, corner, -1, k_corner, k_corner, cv::Point(-1, -1), 0.0,
-                        cv::BORDER_REPLICATE);
-        // (Plain loops: OpenCV's matrix expressions with mul() are ten times slower here.)
-        for (int v = 0; v < f.rows; ++v) {
-          const float* a = centre.ptr<float>(v);
-          const float* b = corner.ptr<float>(v);
-          const float* w = radius2_.ptr<float>(v);
-          float* out = centre.ptr<float>(v);
-          for (int u = 0; u < f.cols; ++u) out[u] = a[u] + (b[u] - a[u]) * w[u];
-        }
-      }
-      f = centre;
-    }
-    const auto falloff = static_cast<float>(1.0 - fx.vignetting_corner);
-    const auto g = static_cast<float>(gain);
-    for (int v = 0; v < f.rows; ++v) {
-      float* p = f.ptr<float>(v);
-      const float* w = radius2_.ptr<float>(v);
-      for (int u = 0; u < f.cols; ++u) p[u] *= g * (1.0f - falloff * w[u]);
-    }
-  }
-  if (settings.noise_sigma > 0.0 || fx.full_well_e > 0.0) {
-    cv::Mat noise(f.size(), CV_32F);
-    // Drawn from `rng` either way, so its sequence does not depend on the effects.
-    const uint64_t scene_seed = static_cast<uint64_t>(rng()) << 32 | rng();
-    if (fx.full_well_e > 0.0) {
-      // Photon transfer: variance (k read)^2 + k signal, k grey levels per electron.
-      const uint64_t seed = static_cast<uint64_t>((*effects_rng)()) << 32 | (*effects_rng)();
-      cv::RNG cv_rng(seed);
-      cv_rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
-      const auto k = static_cast<float>(fx.grey_per_electron());
-      const auto read2 = static_cast<float>(fx.grey_per_electron() * fx.read_noise_e *
-                                            fx.grey_per_electron() * fx.read_noise_e);
-      for (int v = 0; v < f.rows; ++v) {
-        float* p = f.ptr<float>(v);
-        const float* n = noise.ptr<float>(v);
-        for (int u = 0; u < f.cols; ++u) p[u] += n[u] * std::sqrt(read2 + k * std::max(p[u], 0.0f));
-      }
-    } else {
-      cv::RNG cv_rng(scene_seed);
-      cv_rng.fill(noise, cv::RNG::NORMAL, 0.0, settings.noise_sigma);
-      f += noise;
-    }
-  }
-  cv::Mat out;
-  f.convertTo(out, CV_8U);
-  if (fx.jpeg_quality > 0) {
-    // An MJPEG camera's frame: compressed in the camera, decoded on the host.
-    std::vector<uchar> jpeg;
-    cv::imencode(".jpg", out, jpeg,
-                 {cv::IMWRITE_JPEG_QUALITY, std::clamp(fx.jpeg_quality, 1, 100)});
-    out = cv::imdecode(jpeg, cv::IMREAD_GRAYSCALE);
-  }
-  return out;
+  return apply_camera_effects(image, settings, radius2_, rng, effects_rng);
 }
 
 }  // namespace canefollow::sim

@@ -13,16 +13,18 @@
 #include <span>
 #include <vector>
 
-#include "canefollow/backends/seam.hpp"
+#include "canefollow/backends/base_backend.hpp"
+#include "canefollow/backends/camera_source.hpp"
 #include "canefollow/config/config.hpp"
 #include "canefollow/control/command_pipeline.hpp"
 #include "canefollow/fusion/camera_health.hpp"
 #include "canefollow/fusion/leg_fusion.hpp"
-#include "canefollow/fusion/person_tracker.hpp"
+#include "canefollow/fusion/person_estimate.hpp"
 #include "canefollow/kinematics/odometry.hpp"
 #include "canefollow/perception/detector.hpp"
 #include "canefollow/perception/types.hpp"
 #include "canefollow/runtime/clock.hpp"
+#include "canefollow/runtime/frame_detector.hpp"
 
 namespace canefollow {
 
@@ -56,8 +58,10 @@ struct TickRecord {
   Vec3 est_rate_body = Vec3::Zero();  // its apparent rate in the body frame (m/s, rad/s)
   Pose2 X_odom_body;                  // wheel odometry
   const TickCommand* command = nullptr;
-  WheelCommand wheel_command;  // what was sent
-  BaseStatus status;           // what the base reported before this tick
+  // What the loop decided; run_following sends it unless RunLimits::hold_still or
+  // RunLimits::command_source replaces it.
+  WheelCommand wheel_command;
+  BaseStatus status;  // what the base reported before this tick
   // Camera health: this tick's changes, and per camera its health and counts so far.
   std::span<const CameraHealthEvent> health_events;
   std::span<const CameraHealthStatus> camera_health;
@@ -80,14 +84,13 @@ class FollowingLoop {
 
  private:
   Config cfg_;
-  std::unique_ptr<Detector> detector_;  // created on the first image frame
+  FrameDetector frame_detector_;  // the detector on image frames (whole, or tracking windows)
   LegFusion fusion_;
   CommandPipeline pipeline_;
   TickCommand command_;
   double t_prev_s_ = 0.0;
   bool started_ = false;
-  bool use_tracker_ = false;
-  PersonTracker tracker_;
+  PersonEstimator estimator_;
   Odometry odometry_;
   MecanumKinematics kinematics_;
   std::vector<TagDetection> detections_;
@@ -98,10 +101,6 @@ class FollowingLoop {
   std::vector<double> camera_capture_s_;  // each camera's newest capture time, earlier ticks
   std::vector<double> camera_newest_s_;   // ... including this tick's frames
   double latency_estimate_s_ = 0.0;
-  // The feet's evidence for the tracker: each leg's ground speed at its last detection.
-  static constexpr double kLegEvidenceS = 0.05;  // a leg counts this long after a detection
-  std::array<double, 2> leg_speed_mps_{0.0, 0.0};
-  std::array<double, 2> leg_detected_s_{-1e9, -1e9};
   LoopStats stats_;
   TickRecord record_;
 };
@@ -113,6 +112,15 @@ class TickObserver {
   virtual void on_tick(const TickRecord& record) = 0;
 };
 
+/// Sends its own wheel command in place of the loop's at every tick (a velocity bench that
+/// drives the base by a profile: the tick still runs and is observed). Called on the control
+/// path: must not throw or allocate. The final braking command is the loop's own.
+class WheelCommandSource {
+ public:
+  virtual ~WheelCommandSource() = default;
+  virtual WheelCommand command(double t_s, const TickRecord& record) = 0;
+};
+
 struct RunLimits {
   double duration_s = 0.0;                  // stop after this much loop time (0: never)
   const volatile int* stop_flag = nullptr;  // stop when *stop_flag != 0 (Ctrl-C)
@@ -122,6 +130,7 @@ struct RunLimits {
   // cleared by the loop when it passes the reset to a tick.
   volatile std::sig_atomic_t* reset_flag = nullptr;
   bool hold_still = false;  // run the loop but send braked commands (a robot on a bench)
+  WheelCommandSource* command_source = nullptr;  // sends its commands instead (hold_still wins)
 };
 
 /// The loop itself: on every tick of the clock at cfg.rate_hz, read the cameras and the

@@ -1,7 +1,7 @@
 #pragma once
 // The seam's BaseStatus from a decoded STATUS message (spec/protocol.md): shared by the real
 // robot's SerialBase and the simulator's SimBase, which both hear the MCU through the protocol.
-#include "canefollow/backends/seam.hpp"
+#include "canefollow/backends/base_backend.hpp"
 #include "canefollow/protocol/protocol.hpp"
 
 namespace canefollow {

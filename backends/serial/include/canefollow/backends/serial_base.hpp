@@ -4,7 +4,7 @@
 #include <optional>
 #include <string>
 
-#include "canefollow/backends/seam.hpp"
+#include "canefollow/backends/base_backend.hpp"
 #include "canefollow/backends/serial_port.hpp"
 #include "canefollow/config/config.hpp"
 #include "canefollow/protocol/protocol.hpp"

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace canefollow::sim {
 
@@ -71,6 +72,9 @@ const std::array<Subject, 6>& paper_subjects();
 /// (chronic hemiparesis, limited community ambulator), I3 Parkinsonian (mild to moderate): slower,
 /// shorter steps, a wider base, more variable (docs/simulation-parameters.md).
 const std::array<Subject, 3>& impaired_subjects();
+
+/// Every built-in subject's name: the paper's, then the impaired-gait presets.
+const std::vector<std::string>& subject_names();
 
 /// "P1" .. "P6" or "I1" .. "I3" (case-insensitive). Throws std::invalid_argument naming the
 /// value and the allowed names.

@@ -1,13 +1,13 @@
 #pragma once
 // The robot configuration file (spec/interfaces.md, "The robot configuration").
 //
-// Every parameter is declared once, in the table of config_yaml.cpp (key path, member,
-// type, allowed range, one-line description); loading, emitting, validation and
-// describe_config_keys() are all driven by that table. The YAML layout mirrors the structs
-// of config.hpp: nested maps, `cameras` a list of maps. A file overrides only the keys it
-// names, on top of default_config(); a `cameras` list replaces the default list entirely,
-// and each camera in it must give every camera key. An empty file (or one with only
-// comments) is the default configuration. An unknown key at any level is an error.
+// Every parameter is declared once, by its row in the parameter table (src/config_params*.cpp:
+// key path, member, type, allowed range, one-line description); loading, emitting,
+// validation (validated_config.hpp) and describe_config_keys() are all driven by that table. The
+// YAML layout mirrors the structs of config.hpp: nested maps, `cameras` a list of maps. A file
+// overrides only the keys it names, on top of default_config(); a `cameras` list replaces the
+// default list entirely, and each camera in it must give every camera key. An empty file (or one
+// with only comments) is the default configuration. An unknown key at any level is an error.
 #include <yaml-cpp/yaml.h>
 
 #include <cstdint>
@@ -17,34 +17,22 @@
 #include <vector>
 
 #include "canefollow/config/config.hpp"
+#include "canefollow/config/validated_config.hpp"
 
 namespace canefollow {
-
-/// Bad configuration input: a one-line message that names the key path, the value and what
-/// is allowed, e.g. `config: filter.cutoff_hz = 100 must be below rate_hz / 2 = 60 Hz`.
-/// The CLI turns it into exit status 2.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Reads, parses and validates a configuration file. Throws ConfigError for a missing or
 /// unreadable file, a YAML syntax error (with its line), an unknown key, a wrong type or
 /// a value out of range.
-Config load_config(const std::string& path);
+ValidatedConfig load_config(const std::string& path);
 
 /// Like load_config() on the text of a file.
-Config config_from_yaml_string(const std::string& yaml);
+ValidatedConfig config_from_yaml_string(const std::string& yaml);
 
 /// The full configuration as YAML: every key with its value and a comment giving its unit
 /// and meaning. Floats use the shortest representation that reads back bit-identical, so
 /// config_from_yaml_string(config_to_yaml(c)) equals c field by field.
 std::string config_to_yaml(const Config& cfg);
-
-/// Checks every value against its allowed range and the rules between keys (cutoff below
-/// half the rate, principal point inside the image, tag ids on one leg only, ...). Throws
-/// ConfigError on the first violation.
-void validate(const Config& cfg);
 
 /// One documented key of the table.
 struct ConfigKeyInfo {

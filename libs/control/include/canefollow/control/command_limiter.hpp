@@ -29,7 +29,8 @@ namespace canefollow {
 
 class CommandLimiter {
  public:
-  /// Throws std::invalid_argument naming the field when a limit is not finite and > 0.
+  /// `limits` and `base` as validate() (libs/config) allows them (asserted in debug builds):
+  /// every limit > 0, stop_decel_mps2 <= max_accel_mps2.
   CommandLimiter(const LimitsConfig& limits, const BaseConfig& base);
 
   /// Tracks `request` within the limits.

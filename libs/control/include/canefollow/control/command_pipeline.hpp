@@ -4,11 +4,7 @@
 // This is what the runtime loop calls each tick. Pure: time and dt from the caller, no I/O, no
 // allocation or exceptions per tick; nothing non-finite reaches the wheels.
 //
-// The structs mirror the seam's (backends/seam: BaseStatus, WheelCommand) so that this library
-// stays free of OpenCV; the loop converts:
-//   BaseHealth h{st.valid, st.link_ok, st.estop_active, st.remote_stop, st.motor_fault,
-//                st.watchdog_tripped, st.w_meas_radps, st.force_n.x(), st.force_n.y(),
-//                st.force_n.z()};
+// It reads the base's status as the seam delivers it (control/base_io.hpp, no OpenCV).
 //
 // Beyond the supervisor's rules: when its decision asks for a resync (after a cut, a watchdog
 // trip or a loop stall), the limiter restarts from the measured body twist (eq. 12's
@@ -17,10 +13,10 @@
 // capped at the person's estimated ground speed (low-passed, 1 s) plus
 // safety.catchup_margin_mps for at least safety.resume_window_s and then until the request
 // first fits within the cap (caught up): no sprint to close a gap that opened during the stop.
-//   WheelCommand cmd{tc.w_radps, tc.enable, tc.estop, cfg.base.command_timeout_ms};
 #include <limits>
 
 #include "canefollow/config/config.hpp"
+#include "canefollow/control/base_io.hpp"
 #include "canefollow/control/command_limiter.hpp"
 #include "canefollow/control/following_controller.hpp"
 #include "canefollow/control/safety_supervisor.hpp"
@@ -28,31 +24,16 @@
 
 namespace canefollow {
 
-/// The fields of the base's STATUS (BaseStatus) the control path uses.
-struct BaseHealth {
-  bool valid = false;    // at least one STATUS since start
-  bool link_ok = false;  // STATUS within the link timeout
-  bool estop_active = false;
-  bool remote_stop = false;
-  bool motor_fault = false;
-  bool watchdog_tripped = false;  // the MCU's watchdog flag
-  WheelSpeeds w_meas_radps{};     // eq. 12 order
-  double force_x_n = 0.0;         // handle force, body frame
-  double force_y_n = 0.0;
-  double force_z_n = 0.0;
-};
-
 struct ControlInputs {
-  static constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-  Pose2 est_phc{kNan, kNan, kNan};               // P_hc in the body frame
-  BodyTwist phc_rate_body{kNan, kNan, kNan};     // d/dt est_phc in the body frame
-  BodyTwist robot_twist_meas{kNan, kNan, kNan};  // when not finite: FK of base.w_meas_radps
+  Pose2 est_phc = kNanPose2;               // P_hc in the body frame
+  BodyTwist phc_rate_body = kNanTwist;     // d/dt est_phc in the body frame
+  BodyTwist robot_twist_meas = kNanTwist;  // when not finite: FK of base.w_meas_radps
   bool left_seen = false;       // this tick had a (camera, tag) detection of the left leg
   bool right_seen = false;      // ... of the right leg
   bool operator_estop = false;  // engaged while true
   bool operator_reset = false;  // the e-stop reset (a rising edge counts once)
   bool loop_stalled = false;    // this tick came later than the MCU's command timeout
-  BaseHealth base;
+  BaseStatus base;  // the newest STATUS (valid, link, flags, wheel speeds, handle force)
 };
 
 struct TickCommand {
@@ -80,7 +61,8 @@ struct TickCommand {
 
 class CommandPipeline {
  public:
-  /// Validates everything it uses (throws std::invalid_argument naming the field).
+  /// `cfg` as validate() (libs/config) allows it; the parts' constructors assert, in debug
+  /// builds, the ranges they rely on.
   explicit CommandPipeline(const Config& cfg);
 
   TickCommand step(double t_s, double dt_s, const ControlInputs& in) noexcept;

@@ -1,7 +1,7 @@
 #pragma once
 // The following controller (spec/system.md section 4): from the person's estimated pose in
 // the body frame to the body velocity command (vx, vy, wz). Pure: dt from the caller, no I/O,
-// no allocation or exceptions per tick (the constructor validates and may throw).
+// no allocation or exceptions per tick (the configuration comes validated: libs/config).
 //
 // Kinematics used throughout. Let p = (x, y) be the person's point-foot position in the body
 // frame, theta their heading in the body frame, v = (vx, vy) and wz the robot's body twist,
@@ -27,8 +27,6 @@
 //   the body origin when the body rotates about the target point p*, so a pure rotation
 //   command does not drag the person off target. The residual wz x (p - p*) only rotates
 //   the error vector (e . (wz x e) = 0), it cannot grow it.
-#include <limits>
-
 #include "canefollow/config/config.hpp"
 #include "canefollow/control/pid.hpp"
 #include "canefollow/kinematics/mecanum.hpp"
@@ -40,17 +38,12 @@ struct FollowingInputs {
   Pose2 est_phc = kNanPose2;               // P_hc in the body frame (eq. 11, filtered)
   BodyTwist phc_rate_body = kNanTwist;     // d/dt of est_phc in the body frame (x, y, theta)
   BodyTwist robot_twist_meas = kNanTwist;  // the robot's measured body twist (wheel odometry)
-
-  static constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
-  static constexpr Pose2 kNanPose2{kNan, kNan, kNan};
-  static constexpr BodyTwist kNanTwist{kNan, kNan, kNan};
 };
 
 class FollowingController {
  public:
   /// Uses cfg.control (gains, switches resolved against cfg.method, latency_s) and
-  /// cfg.target_body(). Throws std::invalid_argument naming the field for a bad gain or a
-  /// negative / non-finite latency_s.
+  /// cfg.target_body(), as validate() allows them (asserted in debug builds).
   explicit FollowingController(const Config& cfg);
 
   /// One tick. A non-finite est_phc gives a zero command; a non-finite rate disables the

@@ -20,9 +20,9 @@ namespace canefollow {
 
 class Pid {
  public:
-  /// Throws std::invalid_argument naming `name`.field when a gain or limit is negative or
-  /// not finite, out_limit or d_cutoff_hz is not > 0.
-  explicit Pid(const PidAxisConfig& cfg, const char* name = "pid");
+  /// `cfg` within the parameter table's ranges of control.pid_*.* (validate(); asserted in
+  /// debug builds): gains and i_limit >= 0, d_cutoff_hz and out_limit > 0.
+  explicit Pid(const PidAxisConfig& cfg);
 
   /// One tick; returns the clamped output.
   double update(double setpoint, double measurement, double dt_s) noexcept;

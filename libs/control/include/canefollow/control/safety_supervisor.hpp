@@ -112,8 +112,8 @@ class SafetySupervisor {
  public:
   static constexpr std::size_t kEventCapacity = 256;
 
-  /// Throws std::invalid_argument naming the field for a non-positive time or force, or a
-  /// release force above the limit.
+  /// `safety` and `limits` as validate() (libs/config) allows them (asserted in debug builds):
+  /// times and forces > 0, the release force below the limit.
   SafetySupervisor(const SafetyConfig& safety, const LimitsConfig& limits);
 
   SafetyDecision step(double t_s, const SafetyInputs& in) noexcept;

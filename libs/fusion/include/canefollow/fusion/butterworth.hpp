@@ -18,8 +18,8 @@ class ButterworthDesign {
   static constexpr int kMaxOrder = 8;
   static constexpr int kMaxSections = kMaxOrder / 2;
 
-  /// Throws std::invalid_argument naming the field, the value and the allowed range unless
-  /// 1 <= order <= kMaxOrder and 0 < cutoff_hz < sample_rate_hz / 2.
+  /// Needs 1 <= order <= kMaxOrder and 0 < cutoff_hz < sample_rate_hz / 2 (filter.order,
+  /// filter.cutoff_hz and rate_hz as validate() allows them; asserted in debug builds).
   ButterworthDesign(int order, double cutoff_hz, double sample_rate_hz);
 
   int order() const { return order_; }

@@ -57,8 +57,8 @@ struct CameraHealthStatus {
 struct LegObservation {
   // The leg frame's origin (the calf axis at tag height) in the body frame and its yaw: the
   // fusion's leg state z at the height of its tags. NaN while unknown.
-  Vec3 p_body = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
-  double yaw_rad = std::numeric_limits<double>::quiet_NaN();
+  Vec3 p_body = Vec3::Constant(kNan);
+  double yaw_rad = kNan;
   bool detected = false;  // this tick's detections fixed the leg
 };
 
@@ -67,8 +67,8 @@ class CameraHealthMonitor {
   static constexpr std::size_t kMaxLegs = 2;
 
   /// Copies the cameras' models and names, the health settings and the tags' places on a
-  /// leg (eqs. 3-4 with cfg.person and cfg.attachment). Throws std::invalid_argument for a
-  /// non-positive timeout, range or image size (the config's validator refuses them first).
+  /// leg (eqs. 3-4 with cfg.person and cfg.attachment). `cfg` as validate() allows it
+  /// (timeouts, ranges, image sizes > 0; asserted in debug builds).
   explicit CameraHealthMonitor(const Config& cfg);
 
   /// One frame of `camera` this tick with `detections` tag detections (call before update();

@@ -70,8 +70,8 @@ struct FusionSwitches {
 
 class LegFusion {
  public:
-  /// Copies what it needs from cfg. Throws std::invalid_argument (naming the field, value and
-  /// range) for an invalid filter or fusion configuration.
+  /// Copies what it needs from cfg, as validate() allows it (the filter's and fusion's ranges
+  /// are asserted in debug builds).
   explicit LegFusion(const Config& cfg);
 
   /// One tick at time t_s with every camera's tag poses (from solve_tag_pose; a missed

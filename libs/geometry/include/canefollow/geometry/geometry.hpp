@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <span>
 
@@ -18,6 +19,9 @@ using Mat3 = Eigen::Matrix3d;
 using Pose3 = Eigen::Isometry3d;  // X_AB
 
 inline constexpr double kPi = std::numbers::pi;
+/// The one NaN of the project: an unknown value (an estimate before the first fix, a rate
+/// that cannot be formed).
+inline constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 inline constexpr double deg_to_rad(double deg) {
   return deg * kPi / 180.0;
 }
@@ -47,6 +51,8 @@ struct Pose2 {
   double y = 0.0;
   double theta = 0.0;
 };
+/// An unknown planar pose.
+inline constexpr Pose2 kNanPose2{kNan, kNan, kNan};
 
 /// Composition of planar poses: X_AC = X_AB * X_BC.
 Pose2 compose(const Pose2& X_AB, const Pose2& X_BC);

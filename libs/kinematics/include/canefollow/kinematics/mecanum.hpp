@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <array>
 
+#include "canefollow/geometry/geometry.hpp"
+
 namespace canefollow {
 
 struct BaseConfig;
@@ -15,6 +17,8 @@ struct BodyTwist {
   double vy_mps = 0.0;
   double wz_radps = 0.0;
 };
+/// An unknown twist.
+inline constexpr BodyTwist kNanTwist{kNan, kNan, kNan};
 
 /// True when every component is finite.
 bool is_finite(const BodyTwist& v);
