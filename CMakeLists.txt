@@ -21,6 +21,13 @@ set(CANEFOLLOW_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign
 if(CANEFOLLOW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12's flow warnings misfire inside libstdc++ when the sanitizers instrument an optimised
+  # build (maybe-uninitialized in std::regex's std::function, a memset bound of 2^64 - 8 in
+  # std::vector's fill); the release build keeps them as errors.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    list(APPEND CANEFOLLOW_WARNINGS -Wno-maybe-uninitialized -Wno-stringop-overflow
+         -Wno-restrict -Wno-array-bounds)
+  endif()
 endif()
 if(CANEFOLLOW_FUZZ)
   # Coverage instrumentation everywhere; the harnesses link libFuzzer (fuzz/CMakeLists.txt).

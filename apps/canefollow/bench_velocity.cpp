@@ -98,14 +98,7 @@ void VelocityBench::fill(TrialResult& r) const {
                             static_cast<long>(es.samples)};
     r.velocity_tracking.push_back(v);
   }
-  r.commands_sent = last_status_.commands_sent;
-  r.host_rx_errors = last_status_.host_rx_errors;
-  r.host_lost_frames = last_status_.host_lost_frames;
-  r.mcu_rx_errors = last_status_.rx_errors;
-  r.loop_ticks = loop_.ticks;
-  r.loop_overruns = loop_.overruns;
-  r.loop_max_late_s = loop_.max_late_s;
-  r.loop_stalls = loop_.stalls;
+  r.set_link_and_loop(last_status_, loop_);
 }
 
 }  // namespace canefollow

@@ -192,13 +192,7 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
     CameraConfig camera;
     if (!mo->camera_info.empty()) {
       const CameraCalibration c = read_camera_info(mo->camera_info);
-      camera.width = c.width;
-      camera.height = c.height;
-      camera.fx = c.fx;
-      camera.fy = c.fy;
-      camera.cx = c.cx;
-      camera.cy = c.cy;
-      camera.distortion = c.distortion;
+      apply_intrinsics(c, camera);
       camera.name = c.camera_name;
     } else {
       const Config cfg = load_config_with_method(mo->config_path, "");

@@ -270,4 +270,15 @@ TrialResult run_trial(const Config& cfg_given, const TrialOptions& opts) {
   return r;
 }
 
+void TrialResult::set_link_and_loop(const BaseStatus& status, const LoopStats& loop) {
+  commands_sent = status.commands_sent;
+  host_rx_errors = status.host_rx_errors;
+  host_lost_frames = status.host_lost_frames;
+  mcu_rx_errors = status.rx_errors;
+  loop_ticks = loop.ticks;
+  loop_overruns = loop.overruns;
+  loop_max_late_s = loop.max_late_s;
+  loop_stalls = loop.stalls;
+}
+
 }  // namespace canefollow

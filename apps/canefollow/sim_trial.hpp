@@ -92,6 +92,9 @@ struct TransientRecord {
   double recovery_s = 0.0;  // NaN: never back under 5 cm for 0.5 s
 };
 
+struct BaseStatus;
+struct LoopStats;
+
 struct TrialResult {
   std::string scenario, subject, ground, method, sensing;
   std::uint64_t seed = 0;
@@ -129,6 +132,8 @@ struct TrialResult {
   // The loop's timing (runtime/following_loop.hpp LoopStats).
   long loop_ticks = 0, loop_overruns = 0, loop_stalls = 0;
   double loop_max_late_s = 0.0;
+  // The link's counts from the newest status and the loop's timing.
+  void set_link_and_loop(const BaseStatus& status, const LoopStats& loop);
   bool interrupted = false;
   std::filesystem::path out_dir;
   // summary.json's `world`: the realism switches and the drawn calibration errors (JSON).

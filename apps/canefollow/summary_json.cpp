@@ -95,6 +95,42 @@ Json transients_json(const TrialResult& r) {
               {"events", events}};
 }
 
+/// The drawn world against the belief (world_deviation.hpp), in the units its names carry.
+Json deviation_json(const sim::WorldDeviation& d) {
+  Json cams = Json::array();
+  for (std::size_t i = 0; i < d.cameras.size(); ++i) {
+    const sim::CameraDeviation& c = d.cameras[i];
+    Json dist = Json::array();
+    for (double k : c.distortion) dist.push_back(num(k));
+    cams.push_back(Json{
+        {"camera", i},
+        {"fx_rel", num(c.fx_rel)},
+        {"fy_rel", num(c.fy_rel)},
+        {"cx_px", num(c.cx_px)},
+        {"cy_px", num(c.cy_px)},
+        {"distortion", dist},
+        {"mount_xyz_mm", {num(1e3 * c.xyz_m.x()), num(1e3 * c.xyz_m.y()), num(1e3 * c.xyz_m.z())}},
+        {"mount_rpy_deg", {num(c.rpy_deg.x()), num(c.rpy_deg.y()), num(c.rpy_deg.z())}}});
+  }
+  Json att = Json::array();
+  for (std::size_t i = 0; i < d.attachments.size(); ++i) {
+    const sim::AttachmentDeviation& a = d.attachments[i];
+    att.push_back(Json{{"leg", i == 0 ? "left" : "right"},
+                       {"along_calf_mm", num(1e3 * a.along_calf_m)},
+                       {"about_calf_deg", num(a.about_calf_deg)},
+                       {"tilt_x_deg", num(a.tilt_x_deg)},
+                       {"tilt_y_deg", num(a.tilt_y_deg)}});
+  }
+  return Json{{"applied", d.applied},
+              {"cameras", cams},
+              {"tag_size_rel", num(d.tag_size_rel)},
+              {"attachments", att},
+              {"wheel_radius_rel", num(d.wheel_radius_rel)},
+              {"a_plus_b_mm", num(1e3 * d.a_plus_b_m)},
+              {"calf_radius_tape_mm", num(1e3 * d.calf_radius_tape_m)},
+              {"ankle_below_tag_tape_mm", num(1e3 * d.ankle_below_tag_tape_m)}};
+}
+
 /// Users lost (docs/metrics.md) of a following trial.
 Json user_lost_json(const TrialResult& r) {
   Json times = Json::array();
@@ -113,7 +149,7 @@ std::string world_summary_json(const std::string& world, const sim::WorldRealism
                {"gait_variability", realism.gait_variability},
                {"outliers", realism.outliers},
                {"image_effects", realism.image_effects},
-               {"calibration", Json::parse(deviation.json())}};
+               {"calibration", deviation_json(deviation)}};
   return j.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 

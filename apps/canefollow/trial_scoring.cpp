@@ -197,14 +197,7 @@ void TrialObserver::fill(TrialResult& r) const {
   r.transient_summary = summarize(transients_.events());
   r.user_lost_t_s = user_lost_t_s_;
   r.user_lost_sensing_events = user_lost_sensing_;
-  r.commands_sent = last_status_.commands_sent;
-  r.host_rx_errors = last_status_.host_rx_errors;
-  r.host_lost_frames = last_status_.host_lost_frames;
-  r.mcu_rx_errors = last_status_.rx_errors;
-  r.loop_ticks = loop_.ticks;
-  r.loop_overruns = loop_.overruns;
-  r.loop_max_late_s = loop_.max_late_s;
-  r.loop_stalls = loop_.stalls;
+  r.set_link_and_loop(last_status_, loop_);
 }
 
 // Camera health: the events (on stderr as they come, overwriting the progress line) and

@@ -1,7 +1,5 @@
 #include "canefollow/sim/world_deviation.hpp"
 
-#include <fmt/format.h>
-
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -24,10 +22,6 @@ std::uint64_t fnv1a(const std::string& s) {
     h *= 0x100000001b3ull;
   }
   return h;
-}
-
-std::string num(double v) {
-  return std::isfinite(v) ? fmt::format("{:.6g}", v) : std::string("null");
 }
 
 }  // namespace
@@ -112,36 +106,6 @@ WorldDeviation ideal_world_deviation(const Config& belief) {
   d.magnitudes = CalibrationErrorMagnitudes{};
   d.cameras.resize(belief.cameras.size());
   return d;
-}
-
-std::string WorldDeviation::json() const {
-  std::string cams;
-  for (std::size_t i = 0; i < cameras.size(); ++i) {
-    const CameraDeviation& c = cameras[i];
-    cams += fmt::format(
-        "{}{{\"camera\": {}, \"fx_rel\": {}, \"fy_rel\": {}, \"cx_px\": {}, \"cy_px\": {}, "
-        "\"distortion\": [{}, {}, {}, {}, {}], \"mount_xyz_mm\": [{}, {}, {}], "
-        "\"mount_rpy_deg\": [{}, {}, {}]}}",
-        i > 0 ? ", " : "", i, num(c.fx_rel), num(c.fy_rel), num(c.cx_px), num(c.cy_px),
-        num(c.distortion[0]), num(c.distortion[1]), num(c.distortion[2]), num(c.distortion[3]),
-        num(c.distortion[4]), num(1e3 * c.xyz_m.x()), num(1e3 * c.xyz_m.y()),
-        num(1e3 * c.xyz_m.z()), num(c.rpy_deg.x()), num(c.rpy_deg.y()), num(c.rpy_deg.z()));
-  }
-  std::string att;
-  for (std::size_t i = 0; i < attachments.size(); ++i) {
-    const AttachmentDeviation& a = attachments[i];
-    att += fmt::format(
-        "{}{{\"leg\": \"{}\", \"along_calf_mm\": {}, \"about_calf_deg\": {}, \"tilt_x_deg\": {}, "
-        "\"tilt_y_deg\": {}}}",
-        i > 0 ? ", " : "", i == 0 ? "left" : "right", num(1e3 * a.along_calf_m),
-        num(a.about_calf_deg), num(a.tilt_x_deg), num(a.tilt_y_deg));
-  }
-  return fmt::format(
-      "{{\"applied\": {}, \"cameras\": [{}], \"tag_size_rel\": {}, \"attachments\": [{}], "
-      "\"wheel_radius_rel\": {}, \"a_plus_b_mm\": {}, \"calf_radius_tape_mm\": {}, "
-      "\"ankle_below_tag_tape_mm\": {}}}",
-      applied ? "true" : "false", cams, num(tag_size_rel), att, num(wheel_radius_rel),
-      num(1e3 * a_plus_b_m), num(1e3 * calf_radius_tape_m), num(1e3 * ankle_below_tag_tape_m));
 }
 
 }  // namespace canefollow::sim

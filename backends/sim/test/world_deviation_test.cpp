@@ -112,8 +112,9 @@ TEST(WorldDeviation, OneSeedOneWorldWhateverTheMethod) {
   const WorldDeviation a = draw_world_deviation(paper, 7, "P1");
   const WorldDeviation b = draw_world_deviation(improved, 7, "P1");
   const WorldDeviation c = draw_world_deviation(paper, 8, "P1");
-  EXPECT_EQ(a.json(), b.json());
-  EXPECT_NE(a.json(), c.json());
+  EXPECT_EQ(a.tag_size_rel, b.tag_size_rel);
+  EXPECT_NE(a.tag_size_rel, c.tag_size_rel);
+  EXPECT_EQ(a.attachments[1].along_calf_m, b.attachments[1].along_calf_m);
   EXPECT_EQ(a.cameras[0].fx_rel, b.cameras[0].fx_rel);
   EXPECT_NE(a.cameras[0].fx_rel, c.cameras[0].fx_rel);
   // Another subject on the same robot: the robot's calibration is the same, the user's

@@ -297,4 +297,14 @@ Vec3 rpy_deg_from_rotation(const Mat3& R) {
           rad_to_deg(std::atan2(R(1, 0), R(0, 0)))};
 }
 
+void apply_intrinsics(const CameraCalibration& c, CameraConfig& camera) {
+  camera.width = c.width;
+  camera.height = c.height;
+  camera.fx = c.fx;
+  camera.fy = c.fy;
+  camera.cx = c.cx;
+  camera.cy = c.cy;
+  camera.distortion = c.distortion;
+}
+
 }  // namespace canefollow

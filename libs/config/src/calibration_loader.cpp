@@ -97,13 +97,7 @@ void CalibrationFileLoader::apply(const YAML::Node& camera_map, std::size_t inde
     fail(key + " = '" + value + "': " + path.string() +
          " is a camera_info file, which has no Kalibr entry; allowed: " + file);
   }
-  camera.width = c.width;
-  camera.height = c.height;
-  camera.fx = c.fx;
-  camera.fy = c.fy;
-  camera.cx = c.cx;
-  camera.cy = c.cy;
-  camera.distortion = c.distortion;
+  apply_intrinsics(c, camera);
   for (const char* k : kCalibrationFileKeys) seen.insert(k);
   if (!kalibr) return;
 

@@ -799,8 +799,7 @@ TEST(ConfigBounds, AbsurdValuesOfTheIssueAreRefused) {
             "config: cameras[0].fx = 1e-300 must be in [1, 1e+05]");
   EXPECT_EQ(error_of("rate_hz: 1e300"), "config: rate_hz = 1e+300 must be in [10, 1000] Hz");
   EXPECT_EQ(error_of("rate_hz: 1e6"), "config: rate_hz = 1e+06 must be in [10, 1000] Hz");
-  // The detector's own check (check_detector_config) allows [1, 8]; 300 failed at the first
-  // image frame.
+  // The detector asserts [1, 8]; 300 failed at the first image frame.
   EXPECT_EQ(error_of("detector: {decimate: 300}"),
             "config: detector.decimate = 300 must be in [1, 8]");
   EXPECT_EQ(error_of("detector: {blur_sigma: -0.5}"),

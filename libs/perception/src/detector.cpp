@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "canefollow/geometry/expects.hpp"
+
 extern "C" {
 #include <apriltag/apriltag.h>
 #include <apriltag/tag16h5.h>
@@ -93,62 +95,34 @@ void check_tag_family(const std::string& family) {
   static_cast<void>(find_family(family));
 }
 
-void check_detector_config(const DetectorConfig& c) {
-  if (!(c.decimate >= 1.0 && c.decimate <= 8.0)) {
-    throw std::invalid_argument(
-        fmt::format("detector.decimate = {} is out of range; allowed: [1, 8]", c.decimate));
-  }
-  if (!(c.blur_sigma >= 0.0 && c.blur_sigma <= 10.0)) {
-    throw std::invalid_argument(
-        fmt::format("detector.blur_sigma = {} is out of range; allowed: [0, 10] px", c.blur_sigma));
-  }
-  if (c.threads < 1 || c.threads > 64) {
-    throw std::invalid_argument(
-        fmt::format("detector.threads = {} is out of range; allowed: 1..64", c.threads));
-  }
-  if (!(c.sharpening >= 0.0 && c.sharpening <= 10.0)) {
-    throw std::invalid_argument(
-        fmt::format("detector.sharpening = {} is out of range; allowed: [0, 10]", c.sharpening));
-  }
-  if (c.max_hamming < 0 || c.max_hamming > kMaxHamming) {
-    throw std::invalid_argument(fmt::format(
-        "detector.max_hamming = {} is out of range; allowed: 0..{}", c.max_hamming, kMaxHamming));
-  }
-  if (!(c.min_decision_margin >= 0.0 && c.min_decision_margin <= 255.0)) {
-    throw std::invalid_argument(
-        fmt::format("detector.min_decision_margin = {} is out of range; allowed: [0, 255]",
-                    c.min_decision_margin));
-  }
-  if (!(c.sensor_noise_grey >= 0.0 && c.sensor_noise_grey <= 30.0)) {
-    throw std::invalid_argument(
-        fmt::format("detector.sensor_noise_grey = {} is out of range; allowed: [0, 30] grey levels",
-                    c.sensor_noise_grey));
-  }
-  if (c.min_white_black_diff < 0 || c.min_white_black_diff > 255) {
-    throw std::invalid_argument(
-        fmt::format("detector.min_white_black_diff = {} is out of range; allowed: 0..255",
-                    c.min_white_black_diff));
-  }
-  if (c.min_cluster_pixels < 0 || c.min_cluster_pixels > 10000) {
-    throw std::invalid_argument(
-        fmt::format("detector.min_cluster_pixels = {} is out of range; allowed: 0..10000",
-                    c.min_cluster_pixels));
-  }
-  if (c.max_nmaxima < 4 || c.max_nmaxima > 100) {
-    throw std::invalid_argument(
-        fmt::format("detector.max_nmaxima = {} is out of range; allowed: 4..100", c.max_nmaxima));
-  }
-  if (!(c.critical_angle_deg >= 0.0 && c.critical_angle_deg <= 80.0)) {
-    throw std::invalid_argument(
-        fmt::format("detector.critical_angle_deg = {} is out of range; allowed: [0, 80] deg",
-                    c.critical_angle_deg));
-  }
-  if (!(c.max_line_fit_mse >= 0.0 && c.max_line_fit_mse <= 1000.0)) {
-    throw std::invalid_argument(
-        fmt::format("detector.max_line_fit_mse = {} is out of range; allowed: [0, 1000] px^2",
-                    c.max_line_fit_mse));
-  }
+namespace {
+
+// What the parameter table (libs/config) guarantees of a configuration's detector.* keys:
+// checked in debug builds only (geometry/expects.hpp).
+void expects_valid(const DetectorConfig& c) {
+  CF_EXPECTS(c.decimate >= 1.0 && c.decimate <= 8.0, "detector.decimate in [1, 8]");
+  CF_EXPECTS(c.blur_sigma >= 0.0 && c.blur_sigma <= 10.0, "detector.blur_sigma in [0, 10]");
+  CF_EXPECTS(c.threads >= 1 && c.threads <= 64, "detector.threads in 1..64");
+  CF_EXPECTS(c.sharpening >= 0.0 && c.sharpening <= 10.0, "detector.sharpening in [0, 10]");
+  CF_EXPECTS(c.max_hamming >= 0 && c.max_hamming <= kMaxHamming,
+             "detector.max_hamming in 0..kMaxHamming");
+  CF_EXPECTS(c.min_decision_margin >= 0.0 && c.min_decision_margin <= 255.0,
+             "detector.min_decision_margin in [0, 255]");
+  CF_EXPECTS(c.sensor_noise_grey >= 0.0 && c.sensor_noise_grey <= 30.0,
+             "detector.sensor_noise_grey in [0, 30]");
+  CF_EXPECTS(c.min_white_black_diff >= 0 && c.min_white_black_diff <= 255,
+             "detector.min_white_black_diff in 0..255");
+  CF_EXPECTS(c.min_cluster_pixels >= 0 && c.min_cluster_pixels <= 10000,
+             "detector.min_cluster_pixels in 0..10000");
+  CF_EXPECTS(c.max_nmaxima >= 4 && c.max_nmaxima <= 100, "detector.max_nmaxima in 4..100");
+  CF_EXPECTS(c.critical_angle_deg >= 0.0 && c.critical_angle_deg <= 80.0,
+             "detector.critical_angle_deg in [0, 80]");
+  CF_EXPECTS(c.max_line_fit_mse >= 0.0 && c.max_line_fit_mse <= 1000.0,
+             "detector.max_line_fit_mse in [0, 1000]");
+  static_cast<void>(c);  // unused when NDEBUG
 }
+
+}  // namespace
 
 int min_white_black_diff_for(const DetectorConfig& c) {
   if (c.min_white_black_diff > 0) return c.min_white_black_diff;
@@ -199,7 +173,7 @@ struct Detector::Impl {
 
 Detector::Detector(const std::string& family, const DetectorConfig& config)
     : impl_(std::make_unique<Impl>()) {
-  check_detector_config(config);
+  expects_valid(config);
   impl_->family_name = family;
   impl_->config = config;
   impl_->family = make_family(family);

@@ -150,15 +150,12 @@ TEST(Detector, WhiteBlackThresholdFollowsTheSensorNoiseUnlessSet) {
   EXPECT_EQ(min_white_black_diff_for(c), 20);
   c.min_white_black_diff = 9;  // an explicit value wins over the noise
   EXPECT_EQ(min_white_black_diff_for(c), 9);
-  c = DetectorConfig{};
-  c.sensor_noise_grey = 31.0;
-  EXPECT_THROW(check_detector_config(c), std::invalid_argument);
-  c = DetectorConfig{};
-  c.min_white_black_diff = 256;
-  EXPECT_THROW(check_detector_config(c), std::invalid_argument);
-  c = DetectorConfig{};
-  c.max_nmaxima = 3;  // a quad needs 4 corner candidates
-  EXPECT_THROW(check_detector_config(c), std::invalid_argument);
+  // The table refuses what the library cannot take: beyond 30 grey levels of noise, a
+  // threshold above 255, fewer than the 4 corner candidates a quad needs.
+  for (const char* yaml : {"detector: {sensor_noise_grey: 31}",
+                           "detector: {min_white_black_diff: 256}", "detector: {max_nmaxima: 3}"}) {
+    EXPECT_THROW(config_from_yaml_string(yaml), ConfigError) << yaml;
+  }
 }
 
 // libapriltag 3.3 blurs the image it segments in place (quad_sigma), and at decimate 1 that
@@ -289,26 +286,34 @@ TEST(Detector, ImageTooSmallForTheDecimationHasNoDetections) {
   }
 }
 
-TEST(Detector, RejectsOutOfRangeConfigNamingTheField) {
-  DetectorConfig c;
-  c.decimate = 0.5;
-  try {
-    Detector d("tag36h11", c);
-    FAIL() << "no exception";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("decimate"));
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("0.5"));
+// The parameter table owns the detector's ranges: a configuration outside them is refused by
+// validate() naming the key, the value and the range (the Detector itself only asserts them).
+TEST(Detector, TheTableRefusesOutOfRangeDetectorKeysNamingThem) {
+  struct Bad {
+    const char* key;
+    void (*set)(Config&);
+    const char* value;
+  };
+  const Bad bad[] = {
+      {"detector.decimate", [](Config& c) { c.detector.decimate = 0.5; }, "0.5"},
+      {"detector.max_hamming", [](Config& c) { c.detector.max_hamming = 3; }, "3"},
+      {"detector.threads", [](Config& c) { c.detector.threads = 0; }, "0"},
+  };
+  for (const Bad& b : bad) {
+    Config c = default_config();
+    b.set(c);
+    try {
+      static_cast<void>(validate(c));
+      ADD_FAILURE() << b.key << ": no error";
+    } catch (const ConfigError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(b.key));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(b.value));
+    }
   }
-  c = DetectorConfig{};
-  c.max_hamming = 3;
-  EXPECT_THROW(Detector("tag36h11", c), std::invalid_argument);
-  c = DetectorConfig{};
-  c.threads = 0;
-  EXPECT_THROW(Detector("tag36h11", c), std::invalid_argument);
 }
 
 // The parameter table's range of every numeric detector.* key is one the Detector accepts
-// (check_detector_config): a file the validator passes is never refused by the detector.
+// (its debug assertions): a file the validator passes never trips the detector.
 // Each key at both ends, the others at their defaults, runs on a photo.
 TEST(Detector, AcceptsEveryDetectorKeyAtBothEndsOfTheTablesRange) {
   const cv::Mat photo =
@@ -321,7 +326,8 @@ TEST(Detector, AcceptsEveryDetectorKeyAtBothEndsOfTheTablesRange) {
       Config c = default_config();
       k.set(c, v);
       SCOPED_TRACE(k.key + " = " + std::to_string(v));
-      EXPECT_NO_THROW(check_detector_config(c.detector));
+      // The Detector's debug assertions hold at the table's bounds (a debug build checks).
+      EXPECT_NO_THROW(Detector("tag36h11", c.detector).detect(photo, 0));
       ++checked;
     }
   }

@@ -78,8 +78,6 @@ struct WorldDeviation {
   Config world_config(const Config& belief) const;
   /// X_leg_placed of each attachment (identities when not applied).
   std::array<Pose3, 2> X_leg_placed() const;
-  /// The summary's `world.calibration` object (JSON).
-  std::string json() const;
 };
 
 /// Draws the world from the trial's seed, from generators of its own: the robot's calibration

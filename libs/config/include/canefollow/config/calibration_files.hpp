@@ -47,6 +47,10 @@ CameraCalibration read_camera_info(const std::string& path);
 /// cam0 and of this camera). Throws ConfigError as read_camera_info.
 CameraCalibration read_kalibr_camera(const std::string& path, int index);
 
+/// Sets the camera's image size, intrinsics and distortion from a calibration (its mount and
+/// name untouched).
+void apply_intrinsics(const CameraCalibration& c, CameraConfig& camera);
+
 /// Whether a parsed YAML file is a Kalibr camchain (a top-level `cam0` map) rather than a
 /// camera_info.
 bool is_kalibr_camchain(const YAML::Node& root);

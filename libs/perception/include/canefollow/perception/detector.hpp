@@ -25,10 +25,6 @@ const std::vector<std::string>& available_tag_families();
 /// one of available_tag_families().
 void check_tag_family(const std::string& family);
 
-/// Throws std::invalid_argument naming the field, the value and the allowed range for any
-/// out-of-range DetectorConfig field.
-void check_detector_config(const DetectorConfig& config);
-
 /// A tag's bitmap as the library draws it (apriltag_to_image): one pixel per bit cell,
 /// 0 black / 255 white, total_width x total_width including the outer white border. The
 /// tag's detected corners are the corners of the central width_at_border x width_at_border
