@@ -78,7 +78,7 @@ struct DetectionsDeleter {
 
 // The library's largest correctable hamming distance (apriltag.h: "the detector cannot
 // detect tags with a hamming distance greater than 2").
-constexpr int kMaxHamming = 2;
+[[maybe_unused]] constexpr int kMaxHamming = 2;
 
 }  // namespace
 
