@@ -11,6 +11,10 @@ endif()
 
 option(CANEFOLLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CANEFOLLOW_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The programs (apps/), their tests and the packaging; the sanitizer stage of scripts/test.sh
+# builds without them: its tests are the libraries', backends' and loop's, and the programs'
+# tests (end to end, slow) run in the release stage.
+option(CANEFOLLOW_PROGRAMS "Build the programs of apps/ and the packaging" ON)
 # The libFuzzer harnesses (fuzz/, docs/fuzzing.md): needs clang; builds only them and the
 # libraries they need (preset `fuzz`), no tests or programs.
 option(CANEFOLLOW_FUZZ "Build only the libFuzzer harnesses of fuzz/ (clang)" OFF)
@@ -74,6 +78,8 @@ endfunction()
 
 # cf_test(NAME SOURCES ... DEPS ... [LABELS ...] [RESOURCE_LOCK ...]): a GoogleTest program
 # registered with CTest; tests sharing a RESOURCE_LOCK never run at the same time.
+set(CANEFOLLOW_TEST_DEFINITIONS CANEFOLLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CANEFOLLOW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 function(cf_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS;RESOURCE_LOCK" ${ARGN})
   if(CANEFOLLOW_FUZZ)
@@ -82,9 +88,7 @@ function(cf_test name)
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${CANEFOLLOW_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE
-    CANEFOLLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    CANEFOLLOW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  target_compile_definitions(${name} PRIVATE ${CANEFOLLOW_TEST_DEFINITIONS})
   # Only the properties given: an empty value would shift the list (LABELS "RESOURCE_LOCK").
   if(ARG_LABELS AND ARG_RESOURCE_LOCK)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}"
@@ -133,11 +137,13 @@ endif()
 add_subdirectory(backends/sim_base)
 # The following loop, shared by the robot and the simulator.
 add_subdirectory(runtime)
-# Programs.
-add_subdirectory(apps/canefollow)
-add_subdirectory(apps/canefollow-mcu)
-# Install rules, the exported CMake package, the Debian packages (docs/install.md).
-add_subdirectory(packaging)
+if(CANEFOLLOW_PROGRAMS)
+  # Programs.
+  add_subdirectory(apps/canefollow)
+  add_subdirectory(apps/canefollow-mcu)
+  # Install rules, the exported CMake package, the Debian packages (docs/install.md).
+  add_subdirectory(packaging)
+endif()
 if(CANEFOLLOW_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the project and runs the whole test suite through CTest: the release preset (every
 # test), then the debug preset (assertions on, -O1) with AddressSanitizer and
-# UndefinedBehaviorSanitizer (the unit tests: all but the end-to-end, slow and Python ones),
+# UndefinedBehaviorSanitizer (the libraries', backends' and loop's unit tests: no programs, so
+# none of the end-to-end, slow and Python ones),
 # then the fuzz preset (clang and libFuzzer: a smoke run of each harness of fuzz/,
 # docs/fuzzing.md). Installs the Debian packages it needs first (as root).
 # Usage: bash scripts/test.sh   (CANEFOLLOW_SKIP_SANITIZERS=1 skips the second stage,
