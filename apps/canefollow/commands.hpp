@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "canefollow/sim/scenario.hpp"
+
 namespace canefollow {
 
 /// Set by SIGINT / SIGTERM; long runs stop at the next tick and close their outputs.
@@ -19,14 +21,12 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// The longest trial, s (--duration): 24 h, as the longest scenario time (docs/scenarios.md).
-inline constexpr double kMaxDurationS = 24.0 * 3600.0;
+/// The longest trial, s (--duration): the longest scenario time (docs/scenarios.md).
+inline constexpr double kMaxDurationS = sim::kMaxScenarioTimeS;
 /// --duration's check: a number of seconds in (0, kMaxDurationS], the message naming the value.
 CLI::Validator duration_check();
-/// The fastest walk of `sim --speed`, m/s: the scenario files' limit on speeds (a fast walk;
-/// backends/sim/src/scenario.cpp).
-inline constexpr double kMaxWalkSpeedMps = 2.5;
-/// --speed's check: a speed in (0, kMaxWalkSpeedMps], the message naming the value.
+/// --speed's check: a speed in (0, sim::kMaxWalkSpeedMps] (the scenario files' limit on
+/// speeds), the message naming the value.
 CLI::Validator speed_check();
 /// Does the robot file at `path` set person.<key> itself? Otherwise the simulated subject's
 /// calf radius and ankle height are what the robot is told (spec/simulation.md: "by default the

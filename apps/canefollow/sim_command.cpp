@@ -64,9 +64,9 @@ CLI::Validator speed_check() {
         double v = 0.0;
         const char* end = text.data() + text.size();
         const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-        if (ec == std::errc() && ptr == end && v > 0.0 && v <= kMaxWalkSpeedMps) return "";
+        if (ec == std::errc() && ptr == end && v > 0.0 && v <= sim::kMaxWalkSpeedMps) return "";
         return fmt::format("'{}' is not allowed; allowed: a walking speed in (0, {}] m/s", text,
-                           kMaxWalkSpeedMps);
+                           sim::kMaxWalkSpeedMps);
       },
       "MPS");
 }

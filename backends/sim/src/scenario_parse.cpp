@@ -17,9 +17,8 @@ using scenario_yaml::fmt_double;
 using scenario_yaml::MapReader;
 using scenario_yaml::sequence;
 
-// Ranges of the scenario keys (docs/scenarios.md repeats them).
-constexpr double kMaxTimeS = 24.0 * 3600.0;
-constexpr double kMaxSpeedMps = 2.5;   // beyond a fast walk: not this robot's use
+// Ranges of the scenario keys (docs/scenarios.md repeats them); the time and speed limits are
+// scenario.hpp's.
 constexpr double kMaxGradePct = 15.0;  // steeper than any accessible path (ADA: 8.33 %)
 constexpr double kMaxLengthM = 100000.0;
 constexpr double kMinSweepStepMps = 0.01;
@@ -70,7 +69,7 @@ void parse_speed(const MapReader& top, Scenario& sc) {
   } else if (mode == "constant") {
     r.only({"mode", "value_mps"});
     sp.mode = SpeedProfile::Mode::kConstant;
-    sp.constant_mps = r.number("value_mps", 0.0, kMaxSpeedMps, 0.0, true, true);
+    sp.constant_mps = r.number("value_mps", 0.0, kMaxWalkSpeedMps, 0.0, true, true);
   } else if (mode == "steps") {
     r.only({"mode", "steps"});
     sp.mode = SpeedProfile::Mode::kSteps;
@@ -80,8 +79,8 @@ void parse_speed(const MapReader& top, Scenario& sc) {
       const MapReader s(list[i], "speed.steps[" + std::to_string(i) + "]", top.source());
       s.only({"t_s", "speed_mps"});
       SpeedProfile::Step st;
-      st.t_s = s.number("t_s", 0.0, kMaxTimeS, 0.0, true);
-      st.speed_mps = s.number("speed_mps", 0.0, kMaxSpeedMps, 0.0, true);
+      st.t_s = s.number("t_s", 0.0, kMaxScenarioTimeS, 0.0, true);
+      st.speed_mps = s.number("speed_mps", 0.0, kMaxWalkSpeedMps, 0.0, true);
       if (st.t_s <= last_t)
         s.fail(s.key_path("t_s"), "= " + fmt_double(st.t_s) + " must be after the previous step");
       last_t = st.t_s;
@@ -91,17 +90,17 @@ void parse_speed(const MapReader& top, Scenario& sc) {
   } else {  // sweep: piecewise constant from `from_mps` to `to_mps`.
     r.only({"mode", "from_mps", "to_mps", "step_mps", "step_duration_s"});
     sp.mode = SpeedProfile::Mode::kSteps;
-    const double from = r.number("from_mps", 0.0, kMaxSpeedMps, 0.0, true, true);
-    const double to = r.number("to_mps", 0.0, kMaxSpeedMps, 0.0, true, true);
+    const double from = r.number("from_mps", 0.0, kMaxWalkSpeedMps, 0.0, true, true);
+    const double to = r.number("to_mps", 0.0, kMaxWalkSpeedMps, 0.0, true, true);
     // At least 0.01 m/s: a finer step only multiplies the steps, and a vanishing one would
     // overflow the step count's conversion to int.
-    const double step = r.number("step_mps", kMinSweepStepMps, kMaxSpeedMps, 0.0, true);
-    const double dur = r.number("step_duration_s", 1.0, kMaxTimeS, 0.0, true);
+    const double step = r.number("step_mps", kMinSweepStepMps, kMaxWalkSpeedMps, 0.0, true);
+    const double dur = r.number("step_duration_s", 1.0, kMaxScenarioTimeS, 0.0, true);
     const int n = static_cast<int>(std::floor(std::abs(to - from) / step + 1e-9)) + 1;
-    if (static_cast<double>(n) * dur > kMaxTimeS) {
+    if (static_cast<double>(n) * dur > kMaxScenarioTimeS) {
       r.fail("speed", "sweep lasts " + fmt_double(static_cast<double>(n) * dur) + " s (" +
                           std::to_string(n) + " steps of step_duration_s); allowed: at most " +
-                          fmt_double(kMaxTimeS) + " s");
+                          fmt_double(kMaxScenarioTimeS) + " s");
     }
     const double sign = to >= from ? 1.0 : -1.0;
     for (int i = 0; i < n; ++i) {
@@ -122,11 +121,11 @@ void parse_events(const MapReader& top, Scenario& sc) {
         {"hide_tags", "camera_fail", "stop", "stumble", "push", "camera_freeze", "link_stall",
          "link_corrupt", "mcu_reset", "motor_fault", "loop_stall", "clock_jump", "estop", "reset"},
         "", true);
-    e.t_s = r.number("t_s", 0.0, kMaxTimeS, 0.0, true);
+    e.t_s = r.number("t_s", 0.0, kMaxScenarioTimeS, 0.0, true);
     if (type == "hide_tags") {
       r.only({"type", "t_s", "duration_s", "leg", "ids"});
       e.type = EventType::kHideTags;
-      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.duration_s = r.number("duration_s", 0.0, kMaxScenarioTimeS, 0.0, true, true);
       const std::string leg = r.choice("leg", {"none", "left", "right", "both"}, "none");
       e.leg = leg == "left"    ? LegSelect::kLeft
               : leg == "right" ? LegSelect::kRight
@@ -154,12 +153,12 @@ void parse_events(const MapReader& top, Scenario& sc) {
     } else if (type == "camera_fail") {
       r.only({"type", "t_s", "duration_s", "camera"});
       e.type = EventType::kCameraFail;
-      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.duration_s = r.number("duration_s", 0.0, kMaxScenarioTimeS, 0.0, true, true);
       e.camera = r.integer("camera", 0, 15, 0, true);
     } else if (type == "stop") {
       r.only({"type", "t_s", "duration_s"});
       e.type = EventType::kStop;
-      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.duration_s = r.number("duration_s", 0.0, kMaxScenarioTimeS, 0.0, true, true);
     } else if (type == "stumble") {
       r.only({"type", "t_s", "lurch_m"});
       e.type = EventType::kStumble;
@@ -169,16 +168,16 @@ void parse_events(const MapReader& top, Scenario& sc) {
     } else if (type == "camera_freeze") {
       r.only({"type", "t_s", "duration_s", "camera"});
       e.type = EventType::kCameraFreeze;
-      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.duration_s = r.number("duration_s", 0.0, kMaxScenarioTimeS, 0.0, true, true);
       e.camera = r.integer("camera", 0, 15, 0, true);
     } else if (type == "link_stall") {
       r.only({"type", "t_s", "duration_s"});
       e.type = EventType::kLinkStall;
-      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.duration_s = r.number("duration_s", 0.0, kMaxScenarioTimeS, 0.0, true, true);
     } else if (type == "link_corrupt") {
       r.only({"type", "t_s", "duration_s", "rate"});
       e.type = EventType::kLinkCorrupt;
-      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.duration_s = r.number("duration_s", 0.0, kMaxScenarioTimeS, 0.0, true, true);
       e.byte_error_rate = r.number("rate", 0.0, 1.0, 0.0, true, true);
     } else if (type == "mcu_reset") {
       r.only({"type", "t_s", "duration_s"});
@@ -188,7 +187,7 @@ void parse_events(const MapReader& top, Scenario& sc) {
     } else if (type == "motor_fault") {
       r.only({"type", "t_s", "duration_s", "wheel"});
       e.type = EventType::kMotorFault;
-      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.duration_s = r.number("duration_s", 0.0, kMaxScenarioTimeS, 0.0, true, true);
       e.wheel = r.integer("wheel", 0, 3, 0, true);
     } else if (type == "loop_stall") {
       r.only({"type", "t_s", "duration_s"});
@@ -197,7 +196,7 @@ void parse_events(const MapReader& top, Scenario& sc) {
     } else if (type == "estop") {
       r.only({"type", "t_s", "duration_s"});
       e.type = EventType::kEstop;
-      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.duration_s = r.number("duration_s", 0.0, kMaxScenarioTimeS, 0.0, true, true);
     } else if (type == "reset") {
       r.only({"type", "t_s"});
       e.type = EventType::kReset;
@@ -208,7 +207,7 @@ void parse_events(const MapReader& top, Scenario& sc) {
     } else {
       r.only({"type", "t_s", "duration_s", "force_n"});
       e.type = EventType::kPush;
-      e.duration_s = r.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+      e.duration_s = r.number("duration_s", 0.0, kMaxScenarioTimeS, 0.0, true, true);
       if (!r.has("force_n")) r.fail(r.key_path("force_n"), "missing ([x, y, z] in N)");
       e.force_n = r.vector<3>("force_n", -1000.0, 1000.0);
     }
@@ -235,10 +234,10 @@ void parse_bench_velocity(const MapReader& top, Scenario& sc) {
     seg.cycles = s.integer("cycles", 1, 1000, 5);
     sc.bench_velocity.push_back(seg);
   }
-  if (sc.bench_duration_s() > kMaxTimeS) {
+  if (sc.bench_duration_s() > kMaxScenarioTimeS) {
     r.fail(r.key_path("segments"), "last " + fmt_double(sc.bench_duration_s()) +
                                        " s with the pauses; allowed: at most " +
-                                       fmt_double(kMaxTimeS) + " s");
+                                       fmt_double(kMaxScenarioTimeS) + " s");
   }
 }
 
@@ -251,9 +250,9 @@ void parse_bench_tag(const MapReader& top, Scenario& sc) {
     const MapReader s(list[i], "bench_tag.motions[" + std::to_string(i) + "]", top.source());
     s.only({"vx_mps", "vy_mps", "duration_s"});
     BenchTagMotion m;
-    m.vx_mps = s.number("vx_mps", -kMaxSpeedMps, kMaxSpeedMps, 0.0);
-    m.vy_mps = s.number("vy_mps", -kMaxSpeedMps, kMaxSpeedMps, 0.0);
-    m.duration_s = s.number("duration_s", 0.0, kMaxTimeS, 0.0, true, true);
+    m.vx_mps = s.number("vx_mps", -kMaxWalkSpeedMps, kMaxWalkSpeedMps, 0.0);
+    m.vy_mps = s.number("vy_mps", -kMaxWalkSpeedMps, kMaxWalkSpeedMps, 0.0);
+    m.duration_s = s.number("duration_s", 0.0, kMaxScenarioTimeS, 0.0, true, true);
     sc.bench_tag.push_back(m);
   }
 }
@@ -317,7 +316,7 @@ Scenario scenario_from_yaml_string(const std::string& yaml, const std::string& s
             : kind == "bench-velocity" ? ScenarioKind::kBenchVelocity
                                        : ScenarioKind::kBenchTag;
   sc.start_delay_s = top.number("start_delay_s", 0.0, 600.0, 2.0);
-  sc.duration_s = top.number("duration_s", 0.0, kMaxTimeS, 0.0);
+  sc.duration_s = top.number("duration_s", 0.0, kMaxScenarioTimeS, 0.0);
   sc.end_hold_s = top.number("end_hold_s", 0.0, 600.0, 2.0);
   sc.tag_height_m = top.number("tag_height_m", 0.0, 0.6, 0.0);
   if (sc.tag_height_m != 0.0 && sc.tag_height_m < 0.15) {

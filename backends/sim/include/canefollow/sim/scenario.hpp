@@ -12,6 +12,12 @@
 
 namespace canefollow::sim {
 
+/// The longest scenario time, s (a trial's duration, an event's time): 24 h.
+inline constexpr double kMaxScenarioTimeS = 24.0 * 3600.0;
+/// The fastest walk, m/s, of the scenario keys and of `sim --speed`: beyond a fast walk is
+/// not this robot's use.
+inline constexpr double kMaxWalkSpeedMps = 2.5;
+
 /// Bad scenario input: a one-line message naming the file, the key, the value and what is
 /// allowed. The CLI turns it into exit status 2.
 class ScenarioError : public std::runtime_error {
