@@ -7,6 +7,9 @@
 //   BM_Tracking/window_px:N       FrameDetector with detector.tracking on: windows around the
 //                                 fused legs (LegFusion on its own detections, outside the
 //                                 timing), full searches at detector.full_search_hz
+//   BM_FullFramePool/workers:N    FrameDetector, tracking off, detector.workers N: each tick's
+//                                 four frames whole, side by side; wall time
+//   BM_TrackingPool/workers:N     BM_Tracking at the default window_px with N workers; wall time
 //
 // items_per_second counts frames (skipped frames and full searches included). Counters,
 // against full-frame detection at decimate 1 with the library's white-black threshold (5):
@@ -246,6 +249,64 @@ BENCHMARK(BM_Tracking)
     ->Arg(96)
     ->ArgName("window_px")
     ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
+
+// The frame detector's worker pool (detector.workers): the same ticks, each tick's frames
+// detected side by side. Wall time (the workers' CPU time is the process's, in the CPU column).
+void BM_FullFramePool(benchmark::State& state) {
+  Config cfg = default_config();
+  cfg.detector.tracking = Switch::kOff;
+  cfg.detector.workers = static_cast<int>(state.range(0));
+  FrameDetector detector(cfg);
+  const std::vector<Tick>& ticks = walk_ticks();
+  // Every frame is new to it: the same ticks can be detected again.
+  const std::vector<double> camera_capture_s(cfg.cameras.size(), -1e9);
+  std::size_t i = 0;
+  long frames = 0;
+  for (auto _ : state) {
+    const Tick& t = ticks[i];
+    detector.detect(t.t_s, 0.0, t.frames, camera_capture_s);
+    benchmark::DoNotOptimize(detector.detections(0).data());
+    frames += static_cast<long>(t.frames.size());
+    i = (i + 1) % ticks.size();
+  }
+  state.SetItemsProcessed(frames);
+  state.counters["threads_started"] = detector.threads();
+}
+BENCHMARK(BM_FullFramePool)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("workers")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime();
+
+void BM_TrackingPool(benchmark::State& state) {
+  Config cfg = default_config();
+  cfg.detector.tracking = Switch::kOn;
+  cfg.detector.workers = static_cast<int>(state.range(0));
+  FrameDetector detector(cfg);
+  LegFusion fusion(cfg);
+  long full_searches = 0;
+  tracking_pass(detector, fusion, nullptr, nullptr, full_searches);  // creates the pool
+  for (auto _ : state) {
+    state.PauseTiming();
+    detector.reset();
+    fusion.reset();
+    state.ResumeTiming();
+    tracking_pass(detector, fusion, &state, nullptr, full_searches);
+  }
+  const std::size_t frames = frame_count(walk_ticks());
+  state.SetItemsProcessed(state.iterations() * static_cast<long>(frames));
+  state.counters["threads_started"] = detector.threads();
+}
+BENCHMARK(BM_TrackingPool)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("workers")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
     ->MinTime(2.0);
 
 }  // namespace

@@ -28,7 +28,7 @@ target_link_libraries(cf_app PUBLIC nlohmann_json::nlohmann_json)
 # One simulated trial (sim_trial.cpp) and its parts: the world behind the seam, the scoring,
 # the velocity bench, the summary (summary.json with nlohmann-json, and the printed table).
 target_sources(cf_app PRIVATE sim_adapters.cpp trial_scoring.cpp bench_velocity.cpp
-  summary_json.cpp summary_table.cpp)
+  summary_json.cpp summary_table.cpp timing_summary.cpp run_summary.cpp)
 
 add_executable(canefollow main.cpp)
 target_compile_options(canefollow PRIVATE ${CANEFOLLOW_WARNINGS})
@@ -62,7 +62,7 @@ add_dependencies(apps_io_e2e_test canefollow)
 # Unit tests of the program's parts without running it: the replay readers, the output writer.
 cf_test(apps_unit_test SOURCES test/replay_io_test.cpp test/trial_output_test.cpp
   test/paper_calibration_test.cpp test/experiment_plan_test.cpp test/trial_parts_test.cpp
-  DEPS cf_app)
+  test/end_at_rest_test.cpp DEPS cf_app)
 target_compile_definitions(apps_unit_test PRIVATE CANEFOLLOW_TEST_TMP="${CANEFOLLOW_E2E_TMP}")
 # `canefollow calibrate` on rendered ChArUco and floor tag board views with known truth
 # (docs/calibration.md): intrinsics within 0.5 %, mounts within 5 mm / 0.5 deg.
@@ -96,6 +96,20 @@ target_include_directories(apps_serial_trial_test PRIVATE ${PROJECT_SOURCE_DIR}/
 add_test(NAME run_frames_e2e COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/run_frames_test.sh
   $<TARGET_FILE:canefollow> $<TARGET_FILE:canefollow-mcu> ${CANEFOLLOW_E2E_TMP}/run_frames)
 set_tests_properties(run_frames_e2e PROPERTIES LABELS "e2e;slow" RESOURCE_LOCK pty TIMEOUT 600)
+# ... on faulty copies of one image-mode recording (dropped frames, frozen cameras, one or
+# every camera unplugged mid-run; docs/capture.md, "Faulty recordings"): run_faults_record
+# records it and makes the copies (cf_fault_recording), each other test plays one.
+set(CANEFOLLOW_RUN_FAULTS bash ${CMAKE_CURRENT_SOURCE_DIR}/test/run_faults_test.sh)
+add_test(NAME run_faults_record COMMAND ${CANEFOLLOW_RUN_FAULTS} record $<TARGET_FILE:canefollow>
+  $<TARGET_FILE:canefollow-mcu> $<TARGET_FILE:cf_fault_recording> ${CANEFOLLOW_E2E_TMP}/run_faults)
+set_tests_properties(run_faults_record PROPERTIES LABELS e2e FIXTURES_SETUP run_faults TIMEOUT 300)
+foreach(fault drops frozen-same frozen-new unplug-one unplug-all)
+  add_test(NAME run_faults_${fault} COMMAND ${CANEFOLLOW_RUN_FAULTS} ${fault}
+    $<TARGET_FILE:canefollow> $<TARGET_FILE:canefollow-mcu> $<TARGET_FILE:cf_fault_recording>
+    ${CANEFOLLOW_E2E_TMP}/run_faults)
+  set_tests_properties(run_faults_${fault} PROPERTIES LABELS e2e RESOURCE_LOCK pty
+    FIXTURES_REQUIRED run_faults TIMEOUT 120)
+endforeach()
 # `experiment --plan` run by GNU parallel and `--collect`ed against the in-process experiment
 # (exp1 and exp2 cut short; docs/experiments.md): the same results.csv but for realtime_factor.
 add_test(NAME experiment_plan_parallel COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/plan_parallel_test.sh

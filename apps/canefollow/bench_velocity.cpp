@@ -59,6 +59,7 @@ void VelocityBench::on_tick(const TickRecord& rec) {
   t_last_s_ = t;
   last_status_ = rec.status;
   loop_ = rec.loop;
+  timing_.add(rec, writer_);
   if (writer_ == nullptr) return;
 
   // The loop's row (no person: no truth of one, no target to score against) with the command
@@ -99,6 +100,7 @@ void VelocityBench::fill(TrialResult& r) const {
     r.velocity_tracking.push_back(v);
   }
   r.set_link_and_loop(last_status_, loop_);
+  r.timing = timing_.summary();
 }
 
 }  // namespace canefollow

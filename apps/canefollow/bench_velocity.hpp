@@ -54,6 +54,7 @@ class VelocityBench final : public WheelCommandSource, public TickObserver {
   double max_speed_mps_ = 0.0, max_true_speed_mps_ = 0.0;
   BaseStatus last_status_;
   LoopStats loop_;
+  TimingCollector timing_;
   double next_flush_s_ = 1.0;
 };
 

@@ -14,10 +14,13 @@
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <string_view>
 
 #include "canefollow/config/config_yaml.hpp"
+#include "canefollow/runtime/resident_memory.hpp"
 #include "canefollow/sim/scenario.hpp"
 #include "commands.hpp"
 #include "detect_command.hpp"
@@ -41,6 +44,12 @@ int with_stdout_flushed(int exit_code) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Freed memory stays in the process (runtime/resident_memory.hpp): the image path's
+  // per-frame buffers are reused instead of faulted in afresh every frame.
+  // CANEFOLLOW_MALLOC_DEFAULTS=1 keeps glibc's defaults (for measuring the difference).
+  const char* malloc_defaults = std::getenv("CANEFOLLOW_MALLOC_DEFAULTS");
+  if (malloc_defaults == nullptr || std::string_view(malloc_defaults) != "1")
+    (void)canefollow::keep_heap_resident();
   // A hang-up (the terminal or ssh session closed) stops like SIGTERM: the loop ends at the
   // next tick and the output folder is closed with its summary.
   std::signal(SIGINT, on_signal);

@@ -7,6 +7,7 @@
 #include <csignal>
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "camera_info_output.hpp"
 #include "canefollow/backends/serial_base.hpp"
@@ -17,8 +18,10 @@
 #include "canefollow/config/config_yaml.hpp"
 #include "canefollow/runtime/following_loop.hpp"
 #include "commands.hpp"
+#include "end_at_rest.hpp"
 #include "link_guard.hpp"
 #include "mcap_recorder.hpp"
+#include "run_summary.hpp"
 #include "trial_output.hpp"
 
 namespace canefollow {
@@ -91,15 +94,15 @@ void start_devices(capture::CaptureSource& cameras, const Config& cfg,
 void report_capture(const capture::CaptureSource& cameras, const Config& cfg, bool quiet) {
   for (int i = 0; i < cameras.cameras(); ++i) {
     const capture::CameraCaptureStats s = cameras.stats(i);
-    const bool lost =
-        s.frames.drops > 0 || s.frames.gaps > 0 || s.decode_failures > 0 || !s.end_reason.empty();
+    const bool lost = s.frames.drops > 0 || s.frames.gaps > 0 || s.decode_failures > 0 ||
+                      s.repeated > 0 || !s.end_reason.empty();
     if (quiet && !lost) continue;
     fmt::print(stderr,
                "camera {} ({}): {} frames at {:.1f} Hz, jitter {:.2f} ms, {} dropped, {} gaps, "
-               "{} undecodable, {} not taken by the loop{}\n",
+               "{} undecodable, {} repeated, {} not taken by the loop{}\n",
                i, cfg.cameras[static_cast<std::size_t>(i)].name, s.frames.frames,
                s.frames.rate_hz(), 1e3 * s.frames.jitter_rms_s, s.frames.drops, s.frames.gaps,
-               s.decode_failures, s.mailbox.overwritten,
+               s.decode_failures, s.repeated, s.mailbox.overwritten,
                s.end_reason.empty() ? "" : "; ended: " + s.end_reason);
   }
 }
@@ -112,10 +115,12 @@ std::string capture_json(const capture::CaptureSource& cameras) {
     out += fmt::format(
         "{}{{\"camera\": {}, \"frames\": {}, \"rate_hz\": {:.3f}, \"jitter_rms_ms\": {:.4f}, "
         "\"max_interval_ms\": {:.3f}, \"drops\": {}, \"gaps\": {}, \"undecodable\": {}, "
-        "\"host_timestamps\": {}, \"taken\": {}, \"overwritten\": {}, \"ended\": {}}}",
+        "\"repeated\": {}, \"host_timestamps\": {}, \"taken\": {}, \"overwritten\": {}, "
+        "\"ended\": {}, \"end_reason\": {}}}",
         i == 0 ? "" : ", ", i, s.frames.frames, s.frames.rate_hz(), 1e3 * s.frames.jitter_rms_s,
-        1e3 * s.frames.max_interval_s, s.frames.drops, s.frames.gaps, s.decode_failures,
-        s.host_timestamps, s.mailbox.taken, s.mailbox.overwritten, s.ended ? "true" : "false");
+        1e3 * s.frames.max_interval_s, s.frames.drops, s.frames.gaps, s.decode_failures, s.repeated,
+        s.host_timestamps, s.mailbox.taken, s.mailbox.overwritten, s.ended ? "true" : "false",
+        nlohmann::json(s.end_reason).dump());
   }
   return out + "]}\n";
 }
@@ -123,13 +128,17 @@ std::string capture_json(const capture::CaptureSource& cameras) {
 class RunObserver final : public TickObserver {
  public:
   RunObserver(const Config& cfg, TrialWriter& writer, bool quiet)
-      : target_(cfg.target_body()), writer_(writer), quiet_(quiet) {
+      : target_(cfg.target_body()),
+        writer_(writer),
+        quiet_(quiet),
+        summary_(static_cast<std::size_t>(600.0 * cfg.rate_hz)) {
     for (const CameraConfig& c : cfg.cameras) camera_names_.push_back(c.name);
   }
   void on_tick(const TickRecord& rec) override {
     const TickCommand& cmd = *rec.command;
     if (cmd.state == SafetyState::kEstop) g_operator_estop = 0;  // latched: release the press
     loop_ = rec.loop;
+    summary_.add(rec, writer_);
     const LogRow row = loop_log_row(rec, target_);
     writer_.write_log(row);
     if (mcap_ != nullptr) mcap_->record(rec, row);
@@ -151,6 +160,7 @@ class RunObserver final : public TickObserver {
   }
 
   const LoopStats& loop() const { return loop_; }
+  const RunSummaryCollector& summary() const { return summary_; }
   void set_mcap(McapRecorder* mcap) { mcap_ = mcap; }  // run.mcap beside log.csv, or none
 
  private:
@@ -161,6 +171,7 @@ class RunObserver final : public TickObserver {
   bool quiet_;
   std::vector<std::string> camera_names_;
   double next_flush_s_ = 1.0;
+  RunSummaryCollector summary_;
 };
 
 }  // namespace
@@ -186,7 +197,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "Video devices in the config's camera order (default: cameras[].device)");
   cmd->add_option("--frames", o->frames,
                   "Play this recording of frames (docs/capture.md) instead of the cameras; the "
-                  "run ends when it is played out")
+                  "run ends when it is played out and the robot is at rest")
       ->check(CLI::ExistingFile);
   cmd->add_option("--record-frames", o->record_frames,
                   "Record every camera frame (MJPEG as captured) to this file (docs/capture.md)");
@@ -244,12 +255,25 @@ void add_run_command(CLI::App& app, int& exit_code) {
     limits.reset_flag = &g_operator_reset;
     std::signal(SIGUSR1, on_estop_signal);
     std::signal(SIGUSR2, on_reset_signal);
-    EndWhenLinkGivenUp guarded(cameras, base);
+    // Every camera ended (unplugged, or the recording played out): a controlled stop first.
+    EndAtRestWhenCamerasEnd at_rest(cameras, observer, stop_bound_s(cfg), o->quiet);
+    EndWhenLinkGivenUp guarded(at_rest, base);
     if (!o->frames.empty()) start_playback(cameras, cfg, o->frames, play_clock, clock.now_s());
-    run_following(clock, guarded, base, loop, observer, limits);
+    const double wall0_s = wall_now_s();
+    run_following(clock, guarded, base, loop, at_rest, limits);
+    const double wall_s = wall_now_s() - wall0_s;
     cameras.stop();
     writer.close();
-    writer.write_text("capture.json", capture_json(cameras));
+    RunSummary summary;
+    summary.method = cfg.method == Method::kPaper ? "paper" : "improved";
+    summary.wall_s = wall_s;
+    summary.detector_tracking = loop.frame_detector().tracking();
+    summary.full_searches = loop.frame_detector().full_searches();
+    summary.skipped_frames = loop.frame_detector().skipped_frames();
+    summary.capture_json = capture_json(cameras);
+    observer.summary().fill(summary);
+    writer.write_text("capture.json", summary.capture_json);
+    writer.write_text("summary.json", run_summary_json(summary));
     if (mcap) mcap->close();
     report_capture(cameras, cfg, o->quiet);
     if (recorder) recorder->close();  // throws (exit 1) naming the file when it failed

@@ -258,6 +258,9 @@ TrialResult run_trial(const Config& cfg_given, const TrialOptions& opts) {
     r.duration_s = scoring->last_t_s();
   }
   r.realtime_factor = r.wall_s > 0.0 ? r.duration_s / r.wall_s : 0.0;
+  r.detector_tracking = loop.frame_detector().tracking();
+  r.full_searches = loop.frame_detector().full_searches();
+  r.skipped_frames = loop.frame_detector().skipped_frames();
   r.interrupted = g_stop_requested != 0;
   if (!opts.quiet && !bench) fmt::print(stderr, "\n");  // after the progress line
   if (writer) {
@@ -279,6 +282,7 @@ void TrialResult::set_link_and_loop(const BaseStatus& status, const LoopStats& l
   loop_overruns = loop.overruns;
   loop_max_late_s = loop.max_late_s;
   loop_stalls = loop.stalls;
+  loop_deadline_misses = loop.deadline_misses;
 }
 
 }  // namespace canefollow

@@ -11,6 +11,7 @@
 #include "canefollow/metrics/error_stats.hpp"
 #include "canefollow/metrics/transient_metrics.hpp"
 #include "data_dir.hpp"  // scenarios_dir(), tools_dir()
+#include "timing_summary.hpp"
 
 namespace canefollow {
 
@@ -106,6 +107,10 @@ struct TrialResult {
   ErrorStats estimation;
   long frames = 0;
   double left_leg_rate = 0.0, right_leg_rate = 0.0;
+  // Image frames: detection by tracking windows (detector.tracking), its full-frame searches,
+  // and frames whose detection was skipped (runtime/frame_detector.hpp).
+  bool detector_tracking = false;
+  long full_searches = 0, skipped_frames = 0;
   double max_speed_mps = 0.0, max_accel_mps2 = 0.0, max_wz_radps = 0.0;
   double max_true_speed_mps = 0.0;
   std::vector<SafetyEventRecord> events;
@@ -130,8 +135,9 @@ struct TrialResult {
   std::uint64_t commands_sent = 0;
   std::uint32_t host_rx_errors = 0, host_lost_frames = 0, mcu_rx_errors = 0;
   // The loop's timing (runtime/following_loop.hpp LoopStats).
-  long loop_ticks = 0, loop_overruns = 0, loop_stalls = 0;
+  long loop_ticks = 0, loop_overruns = 0, loop_stalls = 0, loop_deadline_misses = 0;
   double loop_max_late_s = 0.0;
+  TimingSummary timing;  // the stages' wall times and the frames' ages (docs/timing.md)
   // The link's counts from the newest status and the loop's timing.
   void set_link_and_loop(const BaseStatus& status, const LoopStats& loop);
   bool interrupted = false;

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "canefollow/runtime/following_loop.hpp"
 #include "canefollow/sim/scenario.hpp"
 #include "canefollow/sim/world_deviation.hpp"
 #include "sim_trial.hpp"
@@ -153,6 +154,35 @@ std::string world_summary_json(const std::string& world, const sim::WorldRealism
   return j.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
+namespace {
+
+Json quantiles_ms(const LatencyQuantiles& q) {
+  return {{"p50", num(1e3 * q.p50_s)}, {"p99", num(1e3 * q.p99_s)}, {"max", num(1e3 * q.max_s)}};
+}
+
+}  // namespace
+
+SummaryJson summary_number(double v) {
+  return num(v);
+}
+
+SummaryJson stages_json(const TimingSummary& t) {
+  Json out;
+  for (std::size_t i = 0; i < kTimingStages.size(); ++i)
+    out[std::string(kTimingStages[i])] = quantiles_ms(t.stages[i]);
+  return out;
+}
+
+SummaryJson loop_json(const LoopStats& loop, const TimingSummary& t) {
+  return {{"ticks", loop.ticks},
+          {"overruns", loop.overruns},
+          {"max_late_ms", num(1e3 * loop.max_late_s)},
+          {"stalls", loop.stalls},
+          {"deadline_misses", loop.deadline_misses},
+          {"capture_to_command_ms", quantiles_ms(t.capture_to_command)},
+          {"arrival_to_command_ms", quantiles_ms(t.arrival_to_command)}};
+}
+
 std::string summary_json(const TrialResult& r) {
   Json j;
   j["scenario"] = r.scenario;
@@ -175,7 +205,10 @@ std::string summary_json(const TrialResult& r) {
   j["estimation"] = stats_json(r.estimation);
   j["detection"] = {{"frames", r.frames},
                     {"left_leg_rate", num(r.left_leg_rate)},
-                    {"right_leg_rate", num(r.right_leg_rate)}};
+                    {"right_leg_rate", num(r.right_leg_rate)},
+                    {"tracking", r.detector_tracking},
+                    {"full_searches", r.full_searches},
+                    {"skipped_frames", r.skipped_frames}};
   Json events = Json::array();
   for (const SafetyEventRecord& e : r.events)
     events.push_back({{"t_s", time4(e.t_s)}, {"from", e.from}, {"to", e.to}, {"cause", e.cause}});
@@ -196,10 +229,13 @@ std::string summary_json(const TrialResult& r) {
                {"host_rx_errors", r.host_rx_errors},
                {"host_lost_frames", r.host_lost_frames},
                {"mcu_rx_errors", r.mcu_rx_errors}};
-  j["loop"] = {{"ticks", r.loop_ticks},
-               {"overruns", r.loop_overruns},
-               {"max_late_ms", num(1e3 * r.loop_max_late_s)},
-               {"stalls", r.loop_stalls}};
+  LoopStats loop;
+  loop.ticks = r.loop_ticks;
+  loop.overruns = r.loop_overruns;
+  loop.max_late_s = r.loop_max_late_s;
+  loop.stalls = r.loop_stalls;
+  loop.deadline_misses = r.loop_deadline_misses;
+  j["loop"] = loop_json(loop, r.timing);
   Json velocity = Json::array();
   for (const VelocitySegmentResult& v : r.velocity_tracking)
     velocity.push_back({{"axis", v.axis},
@@ -208,7 +244,9 @@ std::string summary_json(const TrialResult& r) {
                         {"mean_abs_error", num(v.mean_abs_error)},
                         {"samples", v.samples}});
   j["velocity_tracking"] = velocity;
-  j["timing"] = {{"wall_s", num(r.wall_s)}, {"realtime_factor", num(r.realtime_factor)}};
+  j["timing"] = {{"wall_s", num(r.wall_s)},
+                 {"realtime_factor", num(r.realtime_factor)},
+                 {"stages_ms", stages_json(r.timing)}};
   j["interrupted"] = r.interrupted;
   j["world"] = r.world_json.empty() ? Json(nullptr) : Json::parse(r.world_json);
   // A name that is not UTF-8 (a camera's, a file's) is written with U+FFFD, not refused.

@@ -50,8 +50,10 @@ TrialWriter::TrialWriter(const std::filesystem::path& dir) : dir_(dir) {
   log_ = open_or_throw(dir_ / "log.csv");
   try {
     detections_ = open_or_throw(dir_ / "detections.csv");
+    timing_ = open_or_throw(dir_ / "timing.csv");
   } catch (...) {
     std::fclose(log_);
+    if (detections_ != nullptr) std::fclose(detections_);
     throw;
   }
   std::fputs(
@@ -68,13 +70,15 @@ TrialWriter::TrialWriter(const std::filesystem::path& dir) : dir_(dir) {
       "person_vel_est_x_mps,person_vel_est_y_mps,person_vel_est_wz_radps,odom_x_m,odom_y_m,"
       "odom_theta_rad,segment,"
       "detections_total,scored,t_capture_s,true_phc_capture_x_m,true_phc_capture_y_m,"
-      "true_phc_capture_theta_rad,t_world_s\n",
+      "true_phc_capture_theta_rad,t_world_s,late_s,overrun,deadline_miss,"
+      "capture_to_command_s,arrival_to_command_s\n",
       log_);
   std::fputs(
       "t_s,camera,tag_id,leg,used,p_body_tag_x_m,p_body_tag_y_m,p_body_tag_z_m,q_body_tag_w,"
       "q_body_tag_x,q_body_tag_y,q_body_tag_z,reproj_err_px,decision_margin,verdict,tick_t_s,"
       "hamming,c0_u_px,c0_v_px,c1_u_px,c1_v_px,c2_u_px,c2_v_px,c3_u_px,c3_v_px\n",
       detections_);
+  std::fputs("t_s,read_s,detect_s,pose_s,fuse_s,control_s,write_s,total_s\n", timing_);
 }
 
 TrialWriter::~TrialWriter() {
@@ -114,8 +118,19 @@ void TrialWriter::write_log(const LogRow& r) {
   put(log_, r.t_capture_s);
   put(log_, r.true_phc_capture);
   put(log_, r.t_world_s);
+  put(log_, r.late_s);
+  std::fprintf(log_, ",%d,%d", r.overrun ? 1 : 0, r.deadline_miss ? 1 : 0);
+  put(log_, r.capture_to_command_s);
+  put(log_, r.arrival_to_command_s);
   std::fputc('\n', log_);
   check(log_, "log.csv");
+}
+
+void TrialWriter::write_timing(const TimingRow& r) {
+  put_first(timing_, r.t_s);
+  put(timing_, r.stages_s);
+  std::fputc('\n', timing_);
+  check(timing_, "timing.csv");
 }
 
 void TrialWriter::write_detection(const DetectionRow& r) {
@@ -153,6 +168,7 @@ void TrialWriter::write_text(const std::string& name, const std::string& text) c
 void TrialWriter::flush() {
   if (log_ != nullptr && std::fflush(log_) != 0) check(log_, "log.csv");
   if (detections_ != nullptr && std::fflush(detections_) != 0) check(detections_, "detections.csv");
+  if (timing_ != nullptr && std::fflush(timing_) != 0) check(timing_, "timing.csv");
 }
 
 void TrialWriter::close_files() {
@@ -162,7 +178,10 @@ void TrialWriter::close_files() {
   if (detections_ != nullptr && std::fclose(detections_) != 0 && error_.empty())
     error_ = fmt::format("cannot write {}: {}", (dir_ / "detections.csv").string(),
                          std::strerror(errno));
-  log_ = detections_ = nullptr;
+  if (timing_ != nullptr && std::fclose(timing_) != 0 && error_.empty())
+    error_ =
+        fmt::format("cannot write {}: {}", (dir_ / "timing.csv").string(), std::strerror(errno));
+  log_ = detections_ = timing_ = nullptr;
 }
 
 void TrialWriter::close() {
@@ -215,7 +234,17 @@ LogRow loop_log_row(const TickRecord& rec, const Pose2& target) {
   row.person_vel_est = {rec.est_rate_body.x(), rec.est_rate_body.y(), rec.est_rate_body.z()};
   row.odom = arr(rec.X_odom_body);
   row.detections_total = rec.detections;
+  row.late_s = rec.late_s;
+  row.overrun = rec.overrun;
+  row.deadline_miss = rec.timing.deadline_miss;
+  row.capture_to_command_s = rec.timing.capture_to_command_s;
+  row.arrival_to_command_s = rec.timing.arrival_to_command_s;
   return row;
+}
+
+TimingRow timing_row(const TickRecord& rec) {
+  const TickTiming& t = rec.timing;
+  return {rec.t_s, {t.read_s, t.detect_s, t.pose_s, t.fuse_s, t.control_s, t.write_s, t.total_s}};
 }
 
 void write_detections(TrialWriter& writer, const TickRecord& rec) {

@@ -1,7 +1,8 @@
 #pragma once
-// The output folder of a trial (spec/interfaces.md): log.csv and detections.csv streamed to
-// disk tick by tick (memory stays flat), summary.json and config.yaml. Files are flushed as
-// the trial goes, so a run that stops early (an error, Ctrl-C) keeps what it measured.
+// The output folder of a trial (spec/interfaces.md): log.csv, detections.csv and timing.csv
+// (docs/timing.md) streamed to disk tick by tick (memory stays flat), summary.json and
+// config.yaml. Files are flushed as the trial goes, so a run that stops early (an error,
+// Ctrl-C) keeps what it measured.
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -39,6 +40,21 @@ struct LogRow {
   // The simulated world's time at the tick (differs from t_s under the scenario's loop_stall
   // and clock_jump faults); NaN on the robot.
   double t_world_s = std::numeric_limits<double>::quiet_NaN();
+  // The loop's timing on its own clock (docs/timing.md): the tick's lateness behind its
+  // schedule, whether it overran or missed its deadline, and the oldest new frame's age from
+  // capture and from arrival when the command was written (NaN: no new frame).
+  double late_s = 0.0;
+  bool overrun = false;
+  bool deadline_miss = false;
+  double capture_to_command_s = std::numeric_limits<double>::quiet_NaN();
+  double arrival_to_command_s = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// One row of timing.csv: the wall time of each stage of a tick, s (runtime TickTiming), in
+/// the order read, detect, pose, fuse, control, write, total.
+struct TimingRow {
+  double t_s = 0.0;
+  std::array<double, 7> stages_s{};
 };
 
 /// One row of detections.csv.
@@ -70,13 +86,14 @@ class TrialWriter {
 
   void write_log(const LogRow& row);
   void write_detection(const DetectionRow& row);
+  void write_timing(const TimingRow& row);
   /// Writes a whole text file into the folder (config.yaml, summary.json), through a
   /// temporary file renamed into place; throws std::runtime_error naming the file and the
   /// error when it cannot.
   void write_text(const std::string& name, const std::string& text) const;
-  /// Flushes both CSV files (called every second of trial time and on close). Never throws.
+  /// Flushes the CSV files (called every second of trial time and on close). Never throws.
   void flush();
-  /// Flushes and closes both CSV files; throws std::runtime_error ("cannot write PATH: ERROR")
+  /// Flushes and closes the CSV files; throws std::runtime_error ("cannot write PATH: ERROR")
   /// when any write, flush or close of them failed. The files are closed either way.
   void close();
   const std::filesystem::path& dir() const { return dir_; }
@@ -88,6 +105,7 @@ class TrialWriter {
   std::filesystem::path dir_;
   std::FILE* log_ = nullptr;
   std::FILE* detections_ = nullptr;
+  std::FILE* timing_ = nullptr;
   std::string error_;  // the first failed write, empty if none
 };
 
@@ -98,6 +116,8 @@ struct Pose2;
 LogRow loop_log_row(const TickRecord& rec, const Pose2& target_body);
 /// Writes one detections.csv row per (camera, tag) detection of the tick, kept or not.
 void write_detections(TrialWriter& writer, const TickRecord& rec);
+/// The tick's timing.csv row.
+TimingRow timing_row(const TickRecord& rec);
 
 /// A new folder under `root` named from the trial (scenario, subject, method, time); never
 /// reuses an existing folder.

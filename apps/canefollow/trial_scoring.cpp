@@ -67,7 +67,8 @@ TrialObserver::TrialObserver(const Config& cfg, const sim::SimWorld& world, Tria
       segments_(world.path().segments().size(),
                 Accumulators(tail_capacity(expected_duration_s, cfg.rate_hz))),
       estimation_(tail_capacity(expected_duration_s, cfg.rate_hz)),
-      transients_(TransientParams{}, stumble_times(world.scenario())) {}
+      transients_(TransientParams{}, stumble_times(world.scenario())),
+      timing_(tail_capacity(expected_duration_s, cfg.rate_hz)) {}
 
 void TrialObserver::on_tick(const TickRecord& rec) {
   const sim::WorldTruth& tr = world_.truth();
@@ -158,6 +159,7 @@ void TrialObserver::on_tick(const TickRecord& rec) {
   record_health(rec);
   last_status_ = rec.status;
   loop_ = rec.loop;
+  timing_.add(rec, writer_);
 
   if (writer_ != nullptr) write_rows(rec, tr, truth_capture, scored);
   if (!quiet_ && rec.t_s >= next_progress_s_) {
@@ -198,6 +200,7 @@ void TrialObserver::fill(TrialResult& r) const {
   r.user_lost_t_s = user_lost_t_s_;
   r.user_lost_sensing_events = user_lost_sensing_;
   r.set_link_and_loop(last_status_, loop_);
+  r.timing = timing_.summary();
 }
 
 // Camera health: the events (on stderr as they come, overwriting the progress line) and

@@ -82,6 +82,7 @@ class TrialObserver final : public TickObserver {
   std::size_t user_lost_sensing_ = 0;
   BaseStatus last_status_;
   LoopStats loop_;
+  TimingCollector timing_;
   double next_progress_s_ = 0.0;
   double next_flush_s_ = 1.0;
   std::array<std::pair<double, Pose2>, 64> history_{};  // 0.53 s at 120 Hz

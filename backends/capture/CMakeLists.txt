@@ -9,3 +9,8 @@ cf_library(capture
   PRIVATE_DEPS opencv_imgcodecs)
 cf_test(capture_test SOURCES test/capture_test.cpp test/recording_test.cpp
         DEPS canefollow::capture opencv_imgcodecs opencv_imgproc)
+# Copies a recording with dropped frames, frozen and unplugged cameras put in, for the
+# end-to-end tests of `canefollow run --frames` (apps/canefollow/test/run_faults_test.sh).
+add_executable(cf_fault_recording test/fault_recording.cpp)
+target_compile_options(cf_fault_recording PRIVATE ${CANEFOLLOW_WARNINGS})
+target_link_libraries(cf_fault_recording PRIVATE canefollow::capture)

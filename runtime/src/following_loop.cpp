@@ -1,6 +1,7 @@
 #include "canefollow/runtime/following_loop.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -8,6 +9,10 @@
 #include "canefollow/runtime/tick_aligner.hpp"
 
 namespace canefollow {
+
+double wall_now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 FollowingLoop::FollowingLoop(const Config& cfg)
     : cfg_(cfg),
@@ -29,7 +34,10 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   // Perception: detections in raw pixels from every frame (running the detector on images).
   detections_.clear();
   double newest_capture_s = -1.0;
+  oldest_capture_s_ = earliest_arrival_s_ = kNan;
+  const double wall_detect_s = wall_now_s();
   frame_detector_.detect(t_s, latency_estimate_s_, frames, camera_capture_s_);
+  const double wall_detected_s = wall_now_s();
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const CameraFrame& frame = frames[i];
     // A frame no newer than its camera's frames of earlier ticks (a frozen driver repeating
@@ -41,6 +49,11 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
       camera_newest_s_[c] = std::max(camera_newest_s_[c], frame.t_capture_s);
     }
     newest_capture_s = std::max(newest_capture_s, frame.t_capture_s);
+    // fmin keeps the number when the other is NaN (the first frame); a frame without an
+    // arrival time arrived when the loop read it.
+    oldest_capture_s_ = std::fmin(oldest_capture_s_, frame.t_capture_s);
+    earliest_arrival_s_ =
+        std::fmin(earliest_arrival_s_, std::isnan(frame.t_arrival_s) ? t_s : frame.t_arrival_s);
     const std::size_t n_before = detections_.size();
     if (frame.has_image) {
       for (TagDetection d : frame_detector_.detections(i)) {
@@ -53,12 +66,14 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
     health_.add_frame(frame.camera, static_cast<int>(detections_.size() - n_before));
   }
   std::copy(camera_newest_s_.begin(), camera_newest_s_.end(), camera_capture_s_.begin());
+  const double wall_pose_s = wall_now_s();
   poses_.clear();
   for (const TagDetection& d : detections_) {
     if (d.camera < 0 || d.camera >= static_cast<int>(cfg_.cameras.size())) continue;
     poses_.push_back(
         solve_tag_pose(d, cfg_.cameras[static_cast<std::size_t>(d.camera)], cfg_.tags.size_m));
   }
+  const double wall_posed_s = wall_now_s();
 
   // Fusion runs at the capture time of the frames (the estimator's timestamps are those of
   // the world it saw); without frames this tick, at the tick time minus the last latency.
@@ -121,7 +136,9 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   const double dt_s = started_ ? std::clamp(t_s - t_prev_s_, 1e-4, 0.1) : cfg_.dt_s();
   started_ = true;
   t_prev_s_ = t_s;
+  const double wall_control_s = wall_now_s();
   command_ = pipeline_.step(t_s, dt_s, in);
+  const double wall_controlled_s = wall_now_s();
 
   record_.t_s = t_s;
   record_.t_estimate_s = t_estimate_s;
@@ -141,12 +158,33 @@ const TickRecord& FollowingLoop::tick(double t_s, std::span<const CameraFrame> f
   stats_.stalls += inputs.stalled ? 1 : 0;
   if (inputs.late_s > stats_.max_late_s) stats_.max_late_s = inputs.late_s;
   record_.late_s = inputs.late_s;
+  record_.overrun = inputs.overrun;
   record_.loop = stats_;
+  TickTiming& timing = record_.timing;
+  timing = TickTiming{};
+  timing.detect_s = wall_detected_s - wall_detect_s;
+  timing.pose_s = wall_posed_s - wall_pose_s;
+  timing.fuse_s = wall_control_s - wall_posed_s;
+  timing.control_s = wall_controlled_s - wall_control_s;
   WheelCommand& wc = record_.wheel_command;
   for (std::size_t i = 0; i < 4; ++i) wc.w_radps[i] = command_.w_radps[i];
   wc.enable = command_.enable;
   wc.estop = command_.estop;
   wc.timeout_ms = static_cast<std::uint16_t>(cfg_.base.command_timeout_ms);
+  return record_;
+}
+
+const TickRecord& FollowingLoop::finish_tick(double read_s, double write_s, double total_s,
+                                             double t_written_s, double t_sched_s) {
+  TickTiming& timing = record_.timing;
+  timing.read_s = read_s;
+  timing.write_s = write_s;
+  timing.total_s = total_s;
+  timing.capture_to_command_s = t_written_s - oldest_capture_s_;  // NaN without a frame
+  timing.arrival_to_command_s = t_written_s - earliest_arrival_s_;
+  timing.deadline_miss = t_written_s - t_sched_s > cfg_.dt_s();
+  stats_.deadline_misses += timing.deadline_miss ? 1 : 0;
+  record_.loop = stats_;
   return record_;
 }
 
@@ -177,8 +215,10 @@ long run_following(Clock& clock, CameraSource& cameras, BaseBackend& base, Follo
     in.late_s = t_s - t_sched_s;
     in.overrun = in.late_s > dt_s;
     in.stalled = ticks > 0 && t_s - t_prev_s > stall_s;
+    const double wall_read_s = wall_now_s();
     if (!cameras.read(t_s, frames)) break;
     const BaseStatus status = base.read(t_s);
+    const double wall_tick_s = wall_now_s();
     in.operator_estop = limits.estop_flag != nullptr && *limits.estop_flag != 0;
     if (limits.reset_flag != nullptr && *limits.reset_flag != 0) {
       *limits.reset_flag = 0;
@@ -186,6 +226,7 @@ long run_following(Clock& clock, CameraSource& cameras, BaseBackend& base, Follo
     }
     const TickRecord& record = loop.tick(t_s, frames, status, in);
     if (loop.config().align_ticks_to_frames) phase_s += aligner.observe(frames);
+    const double wall_write_s = wall_now_s();
     if (limits.hold_still) {
       WheelCommand hold;
       hold.timeout_ms = record.wheel_command.timeout_ms;
@@ -195,7 +236,11 @@ long run_following(Clock& clock, CameraSource& cameras, BaseBackend& base, Follo
     } else {
       base.write(t_s, record.wheel_command);
     }
-    observer.on_tick(record);
+    const double wall_written_s = wall_now_s();
+    // The write's time on the loop's clock (a simulated clock stands still within a tick).
+    const double t_written_s = std::max(clock.now_s(), t_s);
+    observer.on_tick(loop.finish_tick(wall_tick_s - wall_read_s, wall_written_s - wall_write_s,
+                                      wall_written_s - wall_read_s, t_written_s, t_sched_s));
     ++ticks;
     t_prev_s = t_s;
     // The next slot; after an overrun, the first boundary after now (the missed ones are

@@ -37,6 +37,8 @@ FrameDetector::FrameDetector(const Config& cfg) : cfg_(cfg), shape_(leg_target_s
   targets_.fill(shape_);
   frame_cameras_.reserve(16);
   per_frame_.reserve(16);
+  jobs_.reserve(16);
+  window_jobs_.reserve(16);
 }
 
 void FrameDetector::reset() {
@@ -87,24 +89,38 @@ void FrameDetector::detect(double t_s, double latency_s, std::span<const CameraF
     }
     planner_->begin_tick(t_frames_s, targets_, frame_cameras_);
   }
+  // The plans, on this thread and in frame order (frame_plan gives a camera's second frame
+  // of the tick its windows); the detector calls go to the pool.
+  jobs_.clear();
+  window_jobs_.clear();
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const CameraFrame& f = frames[i];
     if (!f.has_image || !is_new(f)) continue;
-    if (!full_) full_ = std::make_unique<Detector>(cfg_.tags.family, cfg_.detector);
+    if (!pool_) {
+      std::optional<DetectorConfig> window;
+      if (planner_) window = window_detector_config(cfg_.detector);
+      pool_ = std::make_unique<DetectPool>(cfg_.tags.family, cfg_.detector, window,
+                                           cfg_.detector.workers);
+    }
+    DetectJob job{&f.image, f.camera, CameraDetectionPlan{}, &per_frame_[i]};
     if (!planner_) {
-      per_frame_[i] = full_->detect(f.image, f.camera);
+      job.plan.full = true;
+      jobs_.push_back(job);
       continue;
     }
-    if (!window_) {
-      window_ = std::make_unique<Detector>(cfg_.tags.family, window_detector_config(cfg_.detector));
-    }
-    const CameraDetectionPlan plan = planner_->frame_plan(f.camera);
-    if (!plan.full && plan.n_windows == 0) {
+    job.plan = planner_->frame_plan(f.camera);
+    if (!job.plan.full && job.plan.n_windows == 0) {
       ++skipped_frames_;
       continue;
     }
-    detect_planned(f.image, f.camera, plan, *full_, *window_, per_frame_[i]);
+    (job.plan.full ? jobs_ : window_jobs_).push_back(job);
   }
+  jobs_.insert(jobs_.end(), window_jobs_.begin(), window_jobs_.end());
+  if (pool_) pool_->run(jobs_);
+}
+
+int FrameDetector::threads() const {
+  return pool_ ? pool_->threads() : 0;
 }
 
 std::span<const TagDetection> FrameDetector::detections(std::size_t i) const {

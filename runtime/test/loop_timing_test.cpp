@@ -6,6 +6,7 @@
 // Also: the operator's e-stop and reset flags, and the odometry under a lost link.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <map>
@@ -28,6 +29,7 @@ class LateClock final : public Clock {
     const double wake_s = t_s + (it != late_s_.end() ? it->second : 0.0);
     if (wake_s > t_s_) t_s_ = wake_s;
   }
+  void advance(double dt_s) { t_s_ += dt_s; }  // time spent within a tick
 
  private:
   std::map<int, double> late_s_;
@@ -279,6 +281,102 @@ TEST(LoopOdometry, AStaleStatusOfALostLinkDoesNotMoveTheOdometry) {
     // 0.5 s at 1 m/s with a live link; nothing without one.
     EXPECT_NEAR(x_m, link_ok ? 0.5 : 0.0, 0.01) << "link_ok " << link_ok;
   }
+}
+
+// A base whose n-th write moves the clock on by write_s[n] (a write blocked on a full serial
+// buffer): time otherwise stands still within a tick, as the simulator's.
+class SlowWriteBase final : public BaseBackend {
+ public:
+  SlowWriteBase(LateClock& clock, std::map<int, double> write_s)
+      : clock_(clock), write_s_(std::move(write_s)) {}
+  void write(double t_s, const WheelCommand& cmd) override {
+    const auto it = write_s_.find(writes_++);
+    if (it != write_s_.end()) clock_.advance(it->second);
+    mcu_.write(t_s, cmd);
+  }
+  BaseStatus read(double t_s) override { return mcu_.read(t_s); }
+
+ private:
+  LateClock& clock_;
+  std::map<int, double> write_s_;
+  int writes_ = 0;
+  FakeMcu mcu_;
+};
+
+/// FixedUser's frames, arrived on the host 5 ms before the tick (captured 20 ms before it).
+class ArrivedUser final : public CameraSource {
+ public:
+  explicit ArrivedUser(const Config& cfg) : user_(cfg, 0.35) {}
+  bool read(double t_s, std::vector<CameraFrame>& frames) override {
+    user_.read(t_s, frames);
+    for (CameraFrame& f : frames) f.t_arrival_s = t_s - 0.005;
+    return true;
+  }
+
+ private:
+  FixedUser user_;
+};
+
+class TimingRecorder final : public TickObserver {
+ public:
+  void on_tick(const TickRecord& r) override {
+    timings.push_back(r.timing);
+    overrun.push_back(r.overrun);
+    loop = r.loop;
+  }
+  std::vector<TickTiming> timings;
+  std::vector<bool> overrun;
+  LoopStats loop;
+};
+
+// The frames' ages and the deadline on the loop's clock. Frames captured 20 ms and arrived
+// 5 ms before each tick: on a tick whose write takes no time, 20 ms from capture and 5 ms from
+// arrival to the command. Tick 100 wakes half a period late and its write takes 0.6 periods
+// (the command goes out 1.1 periods after the schedule): a deadline miss that is no overrun;
+// its frames are 0.6 periods older when the command is written. Tick 200 wakes 2.5 periods
+// late: an overrun, and so a deadline miss. The stages' wall times are each >= 0 and, as
+// disjoint parts of the tick, add up to no more than its total.
+TEST(LoopTiming, FrameAgesAndDeadlinesAreMeasuredOnTheLoopsClock) {
+  const Config cfg = default_config();
+  const double dt = cfg.dt_s();
+  FollowingLoop loop(cfg);
+  LateClock clock({{100, 0.5 * dt}, {200, 2.5 * dt}});
+  ArrivedUser cameras(cfg);
+  SlowWriteBase base(clock, {{100, 0.6 * dt}});
+  TimingRecorder rec;
+  RunLimits limits;
+  limits.duration_s = 2.0;
+  run_following(clock, cameras, base, loop, rec, limits);
+  ASSERT_GT(rec.timings.size(), 201u);
+  const TickTiming& on_time = rec.timings[50];
+  EXPECT_NEAR(on_time.capture_to_command_s, 0.020, 1e-9);
+  EXPECT_NEAR(on_time.arrival_to_command_s, 0.005, 1e-9);
+  EXPECT_FALSE(on_time.deadline_miss);
+  const TickTiming& slow = rec.timings[100];
+  EXPECT_TRUE(slow.deadline_miss);
+  EXPECT_FALSE(rec.overrun[100]);
+  EXPECT_NEAR(slow.capture_to_command_s, 0.020 + 0.6 * dt, 1e-9);
+  EXPECT_NEAR(slow.arrival_to_command_s, 0.005 + 0.6 * dt, 1e-9);
+  EXPECT_TRUE(rec.timings[200].deadline_miss);
+  EXPECT_TRUE(rec.overrun[200]);
+  EXPECT_EQ(rec.loop.deadline_misses, 2);
+  EXPECT_EQ(rec.loop.overruns, 1);
+  for (std::size_t i = 0; i < rec.timings.size(); ++i) {
+    const TickTiming& t = rec.timings[i];
+    const double parts = t.read_s + t.detect_s + t.pose_s + t.fuse_s + t.control_s + t.write_s;
+    EXPECT_GE(std::min({t.read_s, t.detect_s, t.pose_s, t.fuse_s, t.control_s, t.write_s}), 0.0);
+    EXPECT_LE(parts, t.total_s + 1e-12) << "tick " << i;
+  }
+}
+
+// A tick without a new frame has no frame age (NaN, left out of summary.json's quantiles).
+TEST(LoopTiming, ATickWithoutFramesHasNoFrameAge) {
+  const Config cfg = default_config();
+  FollowingLoop loop(cfg);
+  const TickRecord& r = loop.tick(0.0, {}, BaseStatus{});
+  EXPECT_TRUE(std::isnan(loop.finish_tick(0, 0, 0, 0.0, 0.0).timing.capture_to_command_s));
+  EXPECT_TRUE(std::isnan(r.timing.arrival_to_command_s));
+  EXPECT_FALSE(r.timing.deadline_miss);
 }
 
 }  // namespace

@@ -294,6 +294,41 @@ TEST_F(TrialOutputs, SummaryDetectionCountsTheLogsTicksAndLegRates) {
   EXPECT_NEAR(summary_["detection"]["right_leg_rate"].number, right / n, 1e-5);
 }
 
+// The loop's timing (docs/timing.md): timing.csv has one row per tick of log.csv at the same
+// times, and summary.json's frame ages are the log's: the median and p99 by nearest rank
+// (the ceil(q n)-th smallest, sorted here independently) and the maximum of
+// capture_to_command_s, in ms at 6 significant digits. A simulated trial's clock never runs
+// late, so no deadline is missed; each stage's p50 <= p99 <= max.
+TEST_F(TrialOutputs, TimingCsvAndSummaryLoopAreTheLogsTicksAndFrameAges) {
+  const Csv timing = Csv::load(root_ / "seed1" / "timing.csv");
+  ASSERT_EQ(timing.rows.size(), log_.rows.size());
+  for (std::size_t i = 0; i < log_.rows.size(); ++i)
+    ASSERT_EQ(timing.cell(i, "t_s"), log_.cell(i, "t_s")) << "row " << i;
+  std::vector<double> ages;
+  double misses = 0.0;
+  for (std::size_t i = 0; i < log_.rows.size(); ++i) {
+    const double a = log_.num(i, "capture_to_command_s");
+    if (!std::isnan(a)) ages.push_back(1e3 * a);
+    misses += log_.num(i, "deadline_miss");
+  }
+  ASSERT_GT(ages.size(), log_.rows.size() / 2);
+  std::sort(ages.begin(), ages.end());
+  auto rank = [&](double q) {
+    return ages[static_cast<std::size_t>(std::ceil(q * static_cast<double>(ages.size()))) - 1];
+  };
+  const Json& loop = summary_["loop"];
+  EXPECT_NEAR(loop["capture_to_command_ms"]["p50"].number, rank(0.50), 1e-5 * rank(0.50));
+  EXPECT_NEAR(loop["capture_to_command_ms"]["p99"].number, rank(0.99), 1e-5 * rank(0.99));
+  EXPECT_NEAR(loop["capture_to_command_ms"]["max"].number, ages.back(), 1e-5 * ages.back());
+  EXPECT_EQ(misses, 0.0);
+  EXPECT_EQ(loop["deadline_misses"].number, 0.0);
+  for (const char* stage : {"read", "detect", "pose", "fuse", "control", "write", "total"}) {
+    const Json& q = summary_["timing"]["stages_ms"][stage];
+    EXPECT_LE(q["p50"].number, q["p99"].number) << stage;
+    EXPECT_LE(q["p99"].number, q["max"].number) << stage;
+  }
+}
+
 TEST_F(TrialOutputs, CommandsStayWithinTheLimits) {
   expect_within_limits(log_, default_config(), "paper-path 15 s");
   // The summary's maxima are the log's.

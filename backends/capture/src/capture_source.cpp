@@ -2,12 +2,27 @@
 
 #include <time.h>
 
+#include <cstring>
 #include <stdexcept>
 #include <utility>
 
 #include "canefollow/capture/frame_recorder.hpp"
 
 namespace canefollow::capture {
+
+namespace {
+
+/// The same 8-bit image, pixel for pixel (a 640x480 frame: one 300 kB memcmp).
+bool same_pixels(const cv::Mat& a, const cv::Mat& b) {
+  if (a.empty() || b.empty() || a.size() != b.size() || a.type() != b.type()) return false;
+  const std::size_t row_bytes = static_cast<std::size_t>(a.cols) * a.elemSize();
+  for (int y = 0; y < a.rows; ++y) {
+    if (std::memcmp(a.ptr(y), b.ptr(y), row_bytes) != 0) return false;
+  }
+  return true;
+}
+
+}  // namespace
 
 CaptureSource::CaptureSource(int cameras, double period_s, bool end_when_drained)
     : end_when_drained_(end_when_drained) {
@@ -44,6 +59,13 @@ void CaptureSource::deliver(int camera, CapturedFrame frame, std::span<const std
     recorder_->push(camera, frame.sequence, frame.t_capture_s, frame.t_arrival_s, jpeg,
                     record_flags);
   }
+  // Only this camera's producer touches last_grey; the count is read by stats().
+  if (same_pixels(ch.last_grey, frame.grey)) {
+    std::lock_guard lock(ch.mutex);
+    ++ch.repeated;
+    return;
+  }
+  ch.last_grey = frame.grey;
   ch.mailbox.post(std::move(frame));
 }
 
@@ -81,6 +103,7 @@ bool CaptureSource::read(double /*t_s*/, std::vector<CameraFrame>& frames) {
       CameraFrame f;
       f.camera = static_cast<int>(i);
       f.t_capture_s = taken_.t_capture_s;
+      f.t_arrival_s = taken_.t_arrival_s;
       f.has_image = true;
       f.image = std::move(taken_.grey);
       frames.push_back(std::move(f));
@@ -100,6 +123,7 @@ CameraCaptureStats CaptureSource::stats(int camera) const {
   s.frames = ch.accounting.stats();
   s.decode_failures = ch.decode_failures;
   s.host_timestamps = ch.host_timestamps;
+  s.repeated = ch.repeated;
   s.ended = ch.ended;
   s.end_reason = ch.end_reason;
   return s;

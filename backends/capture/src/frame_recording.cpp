@@ -200,8 +200,12 @@ RecordingSummary scan_recording(const std::filesystem::path& path) {
     s.last_arrival_s = r.t_arrival_s;
     ++s.records;
     const auto c = static_cast<std::size_t>(r.camera);
-    if (s.frames_per_camera.size() <= c) s.frames_per_camera.resize(c + 1, 0);
+    if (s.frames_per_camera.size() <= c) {
+      s.frames_per_camera.resize(c + 1, 0);
+      s.last_arrival_s_per_camera.resize(c + 1, 0.0);
+    }
     ++s.frames_per_camera[c];
+    s.last_arrival_s_per_camera[c] = r.t_arrival_s;
   }
   return s;
 }

@@ -221,6 +221,32 @@ TEST(CaptureSource, TheLoopGetsTheNewestFramePerCameraWithItsCaptureTime) {
   EXPECT_EQ(source.stats(1).end_reason, "gone");
 }
 
+// A frozen driver or camera hands back the very pixels of its previous frame, with its old
+// capture time or with fresh ones: counted as repeated, not handed to the loop (the camera has
+// no new frame for the health monitor). One pixel of difference (a live sensor's noise) makes
+// a new frame.
+TEST(CaptureSource, AFrameWithThePreviousFramesPixelsIsCountedAsRepeatedNotHandedOn) {
+  CaptureSource source(1, 0.01, /*end_when_drained=*/false);
+  source.deliver(0, frame_at(1.00, 1, 7));
+  std::vector<CameraFrame> frames;
+  ASSERT_TRUE(source.read(1.0, frames));
+  EXPECT_EQ(frames.size(), 1u);
+  source.deliver(0, frame_at(1.01, 2, 7));  // fresh time, the same pixels
+  source.deliver(0, frame_at(1.00, 1, 7));  // the same buffer again
+  ASSERT_TRUE(source.read(1.02, frames));
+  EXPECT_TRUE(frames.empty());
+  CapturedFrame live = frame_at(1.03, 4, 7);
+  live.grey.at<uchar>(3, 3) = 8;
+  source.deliver(0, std::move(live));
+  ASSERT_TRUE(source.read(1.03, frames));
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_DOUBLE_EQ(frames[0].t_capture_s, 1.03);
+  const CameraCaptureStats s = source.stats(0);
+  EXPECT_EQ(s.repeated, 2u);
+  EXPECT_EQ(s.mailbox.posted, 2u);
+  EXPECT_EQ(s.frames.frames, 4u);  // the driver's accounting still sees every frame
+}
+
 TEST(CaptureSource, ARecordingEndsTheSourceOnceEveryChannelIsDrained) {
   CaptureSource source(2, 0.01, /*end_when_drained=*/true);
   source.deliver(1, frame_at(2.0, 0));

@@ -288,7 +288,7 @@ TEST(RecordingPlayer, PlaysThroughTheCaptureSourceToTheLoopAndEnds) {
     FrameRecordingWriter w(path);
     for (int i = 0; i < 12; ++i)
       w.write(record(i % 2, static_cast<std::uint32_t>(i / 2), 0.5 + i * 0.004, 0.51 + i * 0.004,
-                     grey_jpeg(40)));
+                     grey_jpeg(40 + i)));  // a live camera's frames differ (repeats are dropped)
     w.close();
   }
   FakeClock clock;
@@ -312,8 +312,43 @@ TEST(RecordingPlayer, PlaysThroughTheCaptureSourceToTheLoopAndEnds) {
     EXPECT_EQ(s.frames.frames, 6u) << c;
     EXPECT_EQ(s.frames.drops, 0u) << c;
     EXPECT_TRUE(s.ended);
+    EXPECT_EQ(s.end_reason, "");  // both played out to the end (4 ms apart)
     EXPECT_EQ(s.mailbox.taken + s.mailbox.overwritten, 6u);
   }
+}
+
+// A camera unplugged while recording: its frames stop at 0.19 s (after the start) while the
+// other's go on to 0.49 s, 0.3 s more than kCameraStopsBeforeEnd_s. Its channel ends right
+// after its last frame, at 3.19 s on the player clock (start 3.0 s), naming that time, like a
+// device that is gone; the other camera ends with the playback, without a reason.
+TEST(RecordingPlayer, ACameraWhoseFramesStopBeforeTheOthersEndsAfterItsLastFrame) {
+  const fs::path path = tmp_file("player_unplugged");
+  {
+    FrameRecordingWriter w(path);
+    for (int i = 0; i < 50; ++i) {
+      for (int c = 0; c < (i < 20 ? 2 : 1); ++c) {
+        w.write(record(c, static_cast<std::uint32_t>(i), 0.01 * i - 0.005, 0.01 * i,
+                       grey_jpeg(20 + i)));
+      }
+    }
+    w.close();
+  }
+  FakeClock clock;
+  clock.now_ = 3.0;
+  CaptureSource source(2, 0.01, /*end_when_drained=*/true);
+  start_recording_playback(source, path, 3.0, {}, clock);
+  std::vector<CameraFrame> frames;
+  int reads = 0;
+  while (source.read(clock.now_, frames)) {
+    ASSERT_LT(++reads, 1'000'000);
+    std::this_thread::yield();
+  }
+  source.stop();
+  EXPECT_EQ(source.stats(1).end_reason, "the recording has no frames of it after t = 3.19 s");
+  EXPECT_EQ(source.stats(1).frames.frames, 20u);
+  EXPECT_TRUE(source.stats(0).ended);
+  EXPECT_EQ(source.stats(0).end_reason, "");
+  EXPECT_EQ(source.stats(0).frames.frames, 50u);
 }
 
 TEST(RecordingPlayer, AFrameOfAnotherSizeThanTheCamerasIsCountedNotHandedOn) {

@@ -105,6 +105,10 @@ void add_perception_params(Table<Config>& t) {
                "tracking: each camera's full-frame search rate while both legs are tracked "
                "(every tick, cameras in turn, while a leg is lost), Hz"),
       CF_PARAM(detector.window_px, in_range(32, 4096), "tracking: a window's smallest side, px"),
+      CF_PARAM(detector.workers, in_range(1, 16),
+               "threads detecting a tick's frames side by side, one detector each, the loop's "
+               "thread one of them (1: the loop's thread alone; the robot: its cores, or one "
+               "less to leave the cameras' decoding a core), threads"),
       CF_PARAM(attachment.l_t_m, in_range(0.001, 0.2), "eqs. 3-4 l_t: attachment size, m"),
       CF_PARAM(attachment.d_t_m, in_range(0.001, 0.2), "eqs. 3-4 d_t: attachment size, m"),
       CF_PARAM(person.calf_radius_m, in_range(0.01, 0.2),

@@ -893,5 +893,14 @@ TEST(ConfigFile, DuplicateKeyInsideAListIsRefused) {
             "config: line 3: duplicate key 'cameras[0].name' (a key appears once in a map)");
 }
 
+// The table's range [1, 16]: 16 threads are more than any robot's cores this runs on.
+TEST(ConfigYaml, DetectorWorkersOutsideOneToSixteenIsRefused) {
+  EXPECT_EQ(error_of("detector: {workers: 0}"), "config: detector.workers = 0 must be in [1, 16]");
+  EXPECT_EQ(error_of("detector: {workers: 17}"),
+            "config: detector.workers = 17 must be in [1, 16]");
+  EXPECT_EQ(error_of("detector: {workers: 16}"), "no error");
+  EXPECT_EQ(default_config().detector.workers, 1);
+}
+
 }  // namespace
 }  // namespace canefollow

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "canefollow/metrics/latency_stats.hpp"
+
 namespace canefollow {
 
 ErrorAccumulator::ErrorAccumulator(std::size_t tail_capacity)
@@ -44,12 +46,7 @@ void ErrorAccumulator::add(double ex_m, double ey_m, double etheta_rad) {
 }
 
 double p95_nearest_rank(std::vector<double>& values) {
-  if (values.empty()) return kNan;
-  const std::size_t rank =
-      static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(values.size())));
-  const auto nth = values.begin() + static_cast<std::ptrdiff_t>(std::max<std::size_t>(rank, 1) - 1);
-  std::nth_element(values.begin(), nth, values.end());
-  return *nth;
+  return quantile_nearest_rank(values, 0.95);
 }
 
 ErrorStats ErrorAccumulator::stats() const {

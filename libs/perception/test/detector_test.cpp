@@ -331,7 +331,8 @@ TEST(Detector, AcceptsEveryDetectorKeyAtBothEndsOfTheTablesRange) {
       ++checked;
     }
   }
-  EXPECT_EQ(checked, 2 * 14);  // the 14 numeric detector keys (with full_search_hz, window_px)
+  // The 15 numeric detector keys (with full_search_hz, window_px, workers).
+  EXPECT_EQ(checked, 2 * 15);
   // Every quad-threshold key at its upper bound at once still runs.
   DetectorConfig c;
   c.min_white_black_diff = 255;

@@ -30,10 +30,30 @@ namespace canefollow {
 
 /// The loop's timing since the start (run_following counts; the tick records it).
 struct LoopStats {
-  long ticks = 0;           // ticks run
-  long overruns = 0;        // ticks that woke more than one period after their scheduled time
-  double max_late_s = 0.0;  // the largest lateness of a tick behind its scheduled time
-  long stalls = 0;          // ticks more than base.command_timeout_ms after the previous one
+  long ticks = 0;            // ticks run
+  long overruns = 0;         // ticks that woke more than one period after their scheduled time
+  double max_late_s = 0.0;   // the largest lateness of a tick behind its scheduled time
+  long stalls = 0;           // ticks more than base.command_timeout_ms after the previous one
+  long deadline_misses = 0;  // ticks whose command was written more than a period after the
+                             // tick's scheduled time (overruns included)
+};
+
+/// Where one tick's time went (docs/timing.md). The stages' compute times are wall time on the
+/// host's steady clock, in simulation too (they differ from run to run); the frames' ages and
+/// the deadline are on the loop's clock (in simulation, simulated time: reproducible).
+struct TickTiming {
+  double read_s = 0.0;     // cameras.read and base.read: taking the frames and the status
+  double detect_s = 0.0;   // AprilTag detection of the image frames (whole or windows)
+  double pose_s = 0.0;     // the tags' poses (IPPE, both solutions)
+  double fuse_s = 0.0;     // odometry, leg fusion, the person's estimate, camera health
+  double control_s = 0.0;  // the command pipeline (controller, supervisor, limits, eq. 12)
+  double write_s = 0.0;    // base.write: the command onto the link
+  double total_s = 0.0;    // from before the read to after the write
+  // The oldest of this tick's new frames (the worst case of the tick), from its capture and
+  // from its arrival on the host to the command written, s; NaN for a tick without a new frame.
+  double capture_to_command_s = kNan;
+  double arrival_to_command_s = kNan;
+  bool deadline_miss = false;  // the command written more than one period after the schedule
 };
 
 /// What the loop, not the sensors, tells one tick.
@@ -65,9 +85,14 @@ struct TickRecord {
   // Camera health: this tick's changes, and per camera its health and counts so far.
   std::span<const CameraHealthEvent> health_events;
   std::span<const CameraHealthStatus> camera_health;
-  double late_s = 0.0;  // this tick's lateness behind its scheduled time
-  LoopStats loop;       // the loop's timing so far, this tick included
+  double late_s = 0.0;   // this tick's lateness behind its scheduled time
+  bool overrun = false;  // ... by more than a period (TickInputs::overrun)
+  LoopStats loop;        // the loop's timing so far, this tick included
+  TickTiming timing;     // complete once run_following has written the command
 };
+
+/// The host's steady clock in seconds (for the stages' compute times; never simulated).
+double wall_now_s();
 
 class FollowingLoop {
  public:
@@ -80,7 +105,14 @@ class FollowingLoop {
   const TickRecord& tick(double t_s, std::span<const CameraFrame> frames, const BaseStatus& status,
                          const TickInputs& inputs = {});
 
+  /// After the tick's command is written: the read and write stages' wall times, the loop
+  /// clock's time of the write and the tick's scheduled time; completes record().timing and
+  /// counts a deadline miss. Returns the completed record.
+  const TickRecord& finish_tick(double read_s, double write_s, double total_s, double t_written_s,
+                                double t_sched_s);
+
   const Config& config() const { return cfg_; }
+  const FrameDetector& frame_detector() const { return frame_detector_; }
 
  private:
   Config cfg_;
@@ -101,6 +133,9 @@ class FollowingLoop {
   std::vector<double> camera_capture_s_;  // each camera's newest capture time, earlier ticks
   std::vector<double> camera_newest_s_;   // ... including this tick's frames
   double latency_estimate_s_ = 0.0;
+  // This tick's new frames: the earliest capture and the earliest arrival (NaN: no frame).
+  double oldest_capture_s_ = kNan;
+  double earliest_arrival_s_ = kNan;
   LoopStats stats_;
   TickRecord record_;
 };

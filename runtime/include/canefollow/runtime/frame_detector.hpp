@@ -1,7 +1,9 @@
 #pragma once
 // The loop's perception of image frames: the AprilTag detector on every frame's whole image,
 // or with detector.tracking (libs/perception tracking_detector.hpp) on windows around where
-// the previous tick's fused legs are predicted, with full searches in turn.
+// the previous tick's fused legs are predicted, with full searches in turn. The frames of a
+// tick are planned here, on the caller's thread, and detected by detector.workers workers
+// (detect_pool.hpp); the detections are the same for any number of workers.
 #include <array>
 #include <memory>
 #include <optional>
@@ -14,6 +16,7 @@
 #include "canefollow/kinematics/mecanum.hpp"
 #include "canefollow/perception/detector.hpp"
 #include "canefollow/perception/tracking_detector.hpp"
+#include "canefollow/runtime/detect_pool.hpp"
 
 namespace canefollow {
 
@@ -43,6 +46,8 @@ class FrameDetector {
   /// Detects the tags of this tick's image frames (frames without an image, and frames no
   /// newer than their camera's `camera_capture_s`, are left out). `t_s`: the tick's time,
   /// `latency_s` the frames' expected age, for predicting the legs to the capture time.
+  /// Returns when every frame is detected. Rethrows the exception of the first frame that
+  /// threw (an image the detector refuses; full searches count first), whichever worker met it.
   void detect(double t_s, double latency_s, std::span<const CameraFrame> frames,
               std::span<const double> camera_capture_s);
 
@@ -63,10 +68,15 @@ class FrameDetector {
   int full_searches() const { return planner_ ? planner_->full_searches() : 0; }
   long skipped_frames() const { return skipped_frames_; }
 
+  /// Detector threads started besides the caller's (detector.workers - 1 from the first image
+  /// frame on, 0 before it and with one worker).
+  int threads() const;
+
  private:
   Config cfg_;
-  std::unique_ptr<Detector> full_;    // created on the first image frame
-  std::unique_ptr<Detector> window_;  // decimate 1, likewise
+  // The workers' detectors (the whole frame; decimate 1 for the windows) and threads, created
+  // on the first image frame.
+  std::unique_ptr<DetectPool> pool_;
   std::optional<TrackingPlanner> planner_;
   LegTarget shape_;
   std::array<LegTarget, 2> targets_{};
@@ -77,6 +87,8 @@ class FrameDetector {
   bool legs_in_odom_ = false;
   std::vector<int> frame_cameras_;
   std::vector<std::vector<TagDetection>> per_frame_;
+  std::vector<DetectJob> jobs_;         // this tick's: full searches first, then windows
+  std::vector<DetectJob> window_jobs_;  // collected while planning, appended to jobs_
   long skipped_frames_ = 0;
 };
 

@@ -27,8 +27,12 @@ struct CameraCaptureStats {
   MailboxCounts mailbox;  // posted, taken by the loop, overwritten before taken
   std::uint64_t decode_failures = 0;
   std::uint64_t host_timestamps = 0;  // frames stamped by the host (no usable driver time)
-  bool ended = false;                 // the producer has stopped (device gone, played out)
-  std::string end_reason;             // why, when it ended by a failure
+  // Frames with the very pixels of the camera's previous frame (a frozen driver or camera
+  // repeating its image, whatever its timestamps): counted, not handed to the loop. A live
+  // sensor's noise never repeats a frame exactly.
+  std::uint64_t repeated = 0;
+  bool ended = false;      // the producer has stopped (device gone, played out)
+  std::string end_reason;  // why, when it ended by a failure
 };
 
 class CaptureSource final : public CameraSource {
@@ -74,6 +78,8 @@ class CaptureSource final : public CameraSource {
     FrameAccounting accounting;
     std::uint64_t decode_failures = 0;
     std::uint64_t host_timestamps = 0;
+    std::uint64_t repeated = 0;
+    cv::Mat last_grey;  // the previous frame's image (read only: posted images are never written)
     bool ended = false;
     std::string end_reason;
   };

@@ -97,7 +97,8 @@ class FrameRecordingReader {
 /// What a whole recording holds (read to its end, payloads skipped but checked for size).
 struct RecordingSummary {
   std::uint64_t records = 0;
-  std::vector<std::uint64_t> frames_per_camera;  // index: camera
+  std::vector<std::uint64_t> frames_per_camera;   // index: camera
+  std::vector<double> last_arrival_s_per_camera;  // index: camera; 0 for one without frames
   double first_arrival_s = 0.0;
   double last_arrival_s = 0.0;
 };

@@ -1,19 +1,31 @@
 #pragma once
-// A recording played back as if its cameras were live: each frame is decoded and handed to
-// its camera's channel (the same path as a device's frames) when the player's clock reaches
-// its recorded arrival time, both times shifted so that the recording's first arrival falls
-// on the start instant. The schedule (RecordingPlayer) is pure: it is driven by the times it
-// is given; play_recording() drives it from a clock on a thread.
+// A recording played back as if its cameras were live: each frame is handed to its camera's
+// channel (the same path as a device's frames) when the player's clock reaches its recorded
+// arrival time, both times shifted so that the recording's first arrival falls on the start
+// instant. Frames are decoded ahead of their arrival (kDecodeAhead_s): a camera's own capture
+// thread decodes while the others do, and one player decoding four cameras' frames of the
+// same instant after it would hand the last of them on several ms late. The schedule
+// (RecordingPlayer) is pure: it is driven by the times it is given; play_recording() drives it from
+// a clock on a thread.
+#include <deque>
 #include <functional>
 #include <limits>
 #include <opencv2/core/types.hpp>
 #include <stop_token>
+#include <string>
 #include <vector>
 
 #include "canefollow/capture/frame_mailbox.hpp"
 #include "canefollow/capture/frame_recording.hpp"
 
 namespace canefollow::capture {
+
+/// A camera whose recorded frames end this long before the recording's last frame was gone
+/// before the recording ended (12 periods at 120 Hz; the cameras of a recording that is
+/// simply played out end within a period or two of each other).
+inline constexpr double kCameraStopsBeforeEnd_s = 0.1;
+/// How far ahead of their arrival frames are read and decoded (a period and a fifth at 120 Hz).
+inline constexpr double kDecodeAhead_s = 0.01;
 
 class RecordingPlayer {
  public:
@@ -27,26 +39,47 @@ class RecordingPlayer {
                   cv::Size expected = {});
 
   /// The player clock's time of the next frame's arrival; +infinity when played out.
-  double next_due_s() const { return done_ ? std::numeric_limits<double>::infinity() : due_s_; }
-  /// Hands on every frame due by `now_s`, in file order; returns how many. Throws
-  /// RecordingError for damage met on the way (the frames before it are handed on).
+  /// -infinity when damage met while reading ahead is yet to be reported by deliver_until.
+  double next_due_s() const;
+  /// Hands on every frame due by `now_s`, in file order, then reads and decodes the frames due
+  /// within kDecodeAhead_s after it; returns how many were handed on. Throws RecordingError
+  /// for damage met on the way, once every frame before it has been handed on.
   int deliver_until(double now_s);
-  bool done() const { return done_; }
+  bool done() const { return ahead_.empty() && reader_done_ && error_.empty(); }
+  /// A camera that the recording holds no more frames of while the others go on (unplugged
+  /// while recording, or cut out of it) ends like a device that is gone: `on_end(camera, t_s)`
+  /// right after its last frame is handed on (t_s: that frame's arrival on the player clock),
+  /// when its last frame arrives more than `before_end_s` before the recording's last.
+  /// Cameras whose frames run to the end end with the playback. `summary`: the recording's.
+  using EndSink = std::function<void(int, double)>;
+  void end_cameras_that_stop(const RecordingSummary& summary, double before_end_s, EndSink on_end);
   std::uint64_t delivered() const { return delivered_; }
   std::uint64_t decode_failures() const { return decode_failures_; }
 
  private:
-  void load_next();
+  struct Ahead {
+    int camera = 0;
+    double due_s = 0.0;
+    CapturedFrame frame;  // grey empty: the frame did not decode
+  };
+  /// Reads (and decodes) records until one is due after `horizon_s` or the file ends; damage
+  /// is kept in error_ for deliver_until to throw in its turn.
+  void read_ahead(double horizon_s);
+  void push(const FrameRecord& r);
   FrameRecordingReader reader_;
   double start_s_;
   Sink sink_;
   cv::Size expected_;
-  FrameRecord next_;
-  double t0_s_ = 0.0;  // the recording's first arrival
-  double due_s_ = 0.0;
-  bool done_ = false;
+  FrameRecord record_;  // the reader's buffer
+  double t0_s_ = 0.0;   // the recording's first arrival
+  std::deque<Ahead> ahead_;
+  bool reader_done_ = false;
+  std::string error_;  // damage met while reading ahead, not yet thrown
   std::uint64_t delivered_ = 0;
   std::uint64_t decode_failures_ = 0;
+  std::vector<std::uint64_t> remaining_;  // per camera: frames not yet handed on (or failed)
+  std::vector<bool> stops_early_;         // per camera: its frames end before the recording's
+  EndSink on_end_;
 };
 
 /// The clock a player thread waits on.

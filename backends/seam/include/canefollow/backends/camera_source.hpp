@@ -2,6 +2,7 @@
 // The camera half of the seam (spec/simulation.md, "One loop, two backends"): the frames
 // captured since the last call, as images (real cameras, the image-mode renderer) or as
 // detections already in pixels (geometric simulation, replay).
+#include <limits>
 #include <opencv2/core/mat.hpp>
 #include <vector>
 
@@ -16,6 +17,9 @@ struct CameraFrame {
   bool has_image = false;
   cv::Mat image;                         // 8-bit grayscale when has_image
   std::vector<TagDetection> detections;  // when !has_image
+  // When the frame reached the host's side (the capture thread had it decoded), on the loop's
+  // clock; NaN: when the loop read it (the simulator's cameras).
+  double t_arrival_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The cameras: all frames captured since the last call.

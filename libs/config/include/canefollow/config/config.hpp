@@ -79,6 +79,9 @@ struct DetectorConfig {
   Switch tracking = Switch::kAuto;
   double full_search_hz = 1.0;  // each camera's full-frame search rate while tracking, Hz
   int window_px = 160;          // a tracking window's smallest side, px
+  // Threads detecting a tick's frames, each with its own detectors (runtime detect_pool.hpp);
+  // 1: the loop's thread alone, as the simulator's trials run.
+  int workers = 1;
 };
 
 /// One side of an image of `px` pixels after the AprilTag library's quad decimation by
