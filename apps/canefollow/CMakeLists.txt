@@ -95,7 +95,11 @@ target_include_directories(apps_serial_trial_test PRIVATE ${PROJECT_SOURCE_DIR}/
 # the microcontroller (docs/capture.md); `canefollow cameras` on a machine without cameras.
 add_test(NAME run_frames_e2e COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/run_frames_test.sh
   $<TARGET_FILE:canefollow> $<TARGET_FILE:canefollow-mcu> ${CANEFOLLOW_E2E_TMP}/run_frames)
-set_tests_properties(run_frames_e2e PROPERTIES LABELS "e2e;slow" RESOURCE_LOCK pty TIMEOUT 600)
+# These runs are real time on the steady clock: they run alone (RUN_SERIAL), as a robot's
+# computer would, so that a test beside them on a 2-core machine does not starve the loop
+# (a run_faults_drops under load once never acquired the user before the fault's window).
+set_tests_properties(run_frames_e2e PROPERTIES LABELS "e2e;slow" RESOURCE_LOCK pty RUN_SERIAL TRUE
+  TIMEOUT 600)
 # ... on faulty copies of one image-mode recording (dropped frames, frozen cameras, one or
 # every camera unplugged mid-run; docs/capture.md, "Faulty recordings"): run_faults_record
 # records it and makes the copies (cf_fault_recording), each other test plays one.
@@ -107,7 +111,7 @@ foreach(fault drops frozen-same frozen-new unplug-one unplug-all)
   add_test(NAME run_faults_${fault} COMMAND ${CANEFOLLOW_RUN_FAULTS} ${fault}
     $<TARGET_FILE:canefollow> $<TARGET_FILE:canefollow-mcu> $<TARGET_FILE:cf_fault_recording>
     ${CANEFOLLOW_E2E_TMP}/run_faults)
-  set_tests_properties(run_faults_${fault} PROPERTIES LABELS e2e RESOURCE_LOCK pty
+  set_tests_properties(run_faults_${fault} PROPERTIES LABELS e2e RESOURCE_LOCK pty RUN_SERIAL TRUE
     FIXTURES_REQUIRED run_faults TIMEOUT 120)
 endforeach()
 # `experiment --plan` run by GNU parallel and `--collect`ed against the in-process experiment

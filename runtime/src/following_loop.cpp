@@ -225,7 +225,7 @@ long run_following(Clock& clock, CameraSource& cameras, BaseBackend& base, Follo
       in.operator_reset = true;
     }
     const TickRecord& record = loop.tick(t_s, frames, status, in);
-    if (loop.config().align_ticks_to_frames) phase_s += aligner.observe(frames);
+    if (loop.config().align_ticks_to_frames) phase_s += aligner.observe(frames, t_s);
     const double wall_write_s = wall_now_s();
     if (limits.hold_still) {
       WheelCommand hold;

@@ -29,6 +29,8 @@ struct Cameras {
       while (arrival_phase[c] + static_cast<double>(index[c]) * kPeriod + jitter[c] <= t_s) {
         CameraFrame f;
         f.camera = static_cast<int>(c);
+        if (with_arrivals)
+          f.t_arrival_s = arrival_phase[c] + static_cast<double>(index[c]) * kPeriod + jitter[c];
         frames.push_back(f);
         ++index[c];
         jitter[c] = draw(rng);
@@ -38,6 +40,7 @@ struct Cameras {
   }
 
   static constexpr double kJitterS = 0.0005;
+  bool with_arrivals = false;  // frames carry their arrival time (real cameras, recordings)
   std::vector<double> arrival_phase;
   std::vector<long> index;
   std::vector<double> jitter;
@@ -106,6 +109,66 @@ TEST(TickAligner, AFailedCameraIsNotStraddling) {
   }
   EXPECT_EQ(shift, 0.0);
   EXPECT_EQ(aligner.shifts(), 0);
+}
+
+// Runs `seconds` of ticks with aligned phase, the frames carrying their arrival times;
+// returns the mean wait (arrival to tick) over the last second, the share of (camera, tick)
+// pairs without a frame over it, and the aligner's latency shifts.
+struct Waits {
+  double mean_wait_s = 0.0;
+  double empty_share = 0.0;
+  int latency_shifts = 0;
+};
+Waits run_waits(Cameras& cams, double seconds) {
+  cams.with_arrivals = true;
+  TickAligner aligner(kPeriod);
+  double phase = 0.0, wait_sum = 0.0;
+  int waits = 0, empty = 0, pairs = 0;
+  const int n = static_cast<int>(seconds * 120.0);
+  for (int k = 1; k <= n; ++k) {
+    const double t = k * kPeriod + phase;
+    const std::vector<CameraFrame> frames = cams.read(t);
+    if (k > n - 120) {
+      std::vector<int> count(cams.arrival_phase.size(), 0);
+      for (const CameraFrame& f : frames) {
+        ++count[static_cast<std::size_t>(f.camera)];
+        wait_sum += t - f.t_arrival_s;
+        ++waits;
+      }
+      for (int c : count) {
+        ++pairs;
+        if (c == 0) ++empty;
+      }
+    }
+    phase += aligner.observe(frames, t);
+  }
+  return {wait_sum / waits, static_cast<double>(empty) / pairs, aligner.latency_shifts()};
+}
+
+// Four cameras arriving together 2 ms after each period's start (+-0.5 ms), ticks at the
+// period's start: each frame waits 8.33 - 2 = 6.33 ms for its tick. The aligner moves the
+// ticks earlier to the margin after the arrivals: a tenth of a period (0.83 ms) plus the
+// spread of the waits (up to the jitter's 1 ms), so about 1.8 ms (measured 1.86 ms, one
+// shift); every tick still has every camera's frame.
+TEST(TickAligner, CamerasArrivingTogetherAreTakenJustAfterTheirArrival) {
+  Cameras cams({0.002, 0.002, 0.002, 0.002});
+  const Waits w = run_waits(cams, 5.0);
+  EXPECT_GE(w.latency_shifts, 1);
+  EXPECT_LE(w.latency_shifts, 2);
+  EXPECT_LT(w.mean_wait_s, 0.0025);
+  EXPECT_GT(w.mean_wait_s, 0.1 * kPeriod);
+  EXPECT_EQ(w.empty_share, 0.0);
+}
+
+// Cameras spread over the period (1, 3, 5, 7 ms) wait 7.33, 5.33, 3.33 and 1.33 ms: 17.3 ms
+// in all. Ticking just after any one of them makes the others wait longer (19.7-20.3 ms in
+// all, counted by hand with the 1.8 ms margins): the phase is left alone.
+TEST(TickAligner, CamerasSpreadOverThePeriodAreLeftAlone) {
+  Cameras cams({0.001, 0.003, 0.005, 0.007});
+  const Waits w = run_waits(cams, 5.0);
+  EXPECT_EQ(w.latency_shifts, 0);
+  EXPECT_NEAR(w.mean_wait_s, (0.00733 + 0.00533 + 0.00333 + 0.00133) / 4.0, 3e-4);
+  EXPECT_EQ(w.empty_share, 0.0);
 }
 
 }  // namespace

@@ -61,9 +61,10 @@ Table<Config> make_root_table() {
                "every camera's gain (V4L2 gain control, in the device's units; -1: the "
                "camera's own)"),
       CF_PARAM(align_ticks_to_frames, any_value(),
-               "shift the loop's tick phase (by 0.3 periods, at most once a second) while a "
+               "shift the loop's tick phase (at most once a second): by 0.3 periods while a "
                "free-running camera's frames arrive on the tick, none on one tick and two on "
-               "the next"),
+               "the next; else to just after the cameras' arrivals when that shortens the "
+               "frames' waits (frames with arrival times)"),
       CF_PARAM(side, any_value(),
                "which side of the user the robot walks on; left mirrors y of the target and "
                "of the detection region"),

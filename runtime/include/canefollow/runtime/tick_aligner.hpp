@@ -9,7 +9,16 @@
 // arrivals away from the tick. Successive shifts by 0.3 periods visit every tenth of the
 // period, so with four cameras (arrival gaps of at least a quarter period between some two)
 // a phase clear of all of them is found within a few windows.
+//
+// Frames that carry their arrival time (real cameras, recordings) also say how long they
+// waited for the tick that took them. When no camera straddles the tick, the aligner moves
+// the ticks earlier (by adding a period less the move) to just after some camera's arrivals,
+// a margin of a tenth of a period plus that camera's spread of waits clear of them, when that
+// lowers the summed wait of the cameras by more than a tenth of a period per camera. With
+// cameras that arrive together (synchronised, or a recording of the simulator's) every frame
+// then waits about the margin instead of up to a period.
 #include <array>
+#include <limits>
 #include <vector>
 
 #include "canefollow/backends/seam.hpp"
@@ -27,9 +36,13 @@ class TickAligner {
 
   /// Counts one tick's frames. Returns the shift (s, >= 0) to add to every later tick time:
   /// 0 except at the end of a window in which some camera straddled the tick.
-  double observe(const std::vector<CameraFrame>& frames);
+  /// `t_s`: the tick's time, for the frames' waits (t_s - CameraFrame::t_arrival_s); frames
+  /// without an arrival time (the simulator's), or a NaN `t_s`, leave the waits out.
+  double observe(const std::vector<CameraFrame>& frames,
+                 double t_s = std::numeric_limits<double>::quiet_NaN());
 
   int shifts() const { return shifts_; }
+  int latency_shifts() const { return latency_shifts_; }  // of shifts(): to shorten the waits
 
  private:
   double period_s_;
@@ -37,10 +50,18 @@ class TickAligner {
   int min_ticks_;
   int ticks_ = 0;
   int shifts_ = 0;
+  int latency_shifts_ = 0;
+  /// The move earlier (s, in (0, period)) that shortens the window's waits, or 0.
+  double latency_move_s() const;
   std::array<int, kMaxCameras> seen_{};     // frames from each camera on this tick
   std::array<bool, kMaxCameras> active_{};  // the camera has delivered a frame at all
   std::array<int, kMaxCameras> empty_{};    // ticks of the window without its frame
   std::array<int, kMaxCameras> double_{};   // ticks of the window with two or more
+  // The window's waits of each camera's frames (arrival to tick), s.
+  std::array<int, kMaxCameras> waits_{};
+  std::array<double, kMaxCameras> wait_sum_s_{};
+  std::array<double, kMaxCameras> wait_min_s_{};
+  std::array<double, kMaxCameras> wait_max_s_{};
 };
 
 }  // namespace canefollow
