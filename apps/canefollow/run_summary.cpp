@@ -9,7 +9,6 @@
 namespace canefollow {
 
 void RunSummaryCollector::add(const TickRecord& rec, TrialWriter& writer) {
-  ++ticks_;
   t_last_s_ = rec.t_s;
   left_seen_ += rec.fusion->leg(Leg::kLeft).n_used > 0 ? 1 : 0;
   right_seen_ += rec.fusion->leg(Leg::kRight).n_used > 0 ? 1 : 0;
@@ -23,7 +22,6 @@ void RunSummaryCollector::add(const TickRecord& rec, TrialWriter& writer) {
 
 void RunSummaryCollector::fill(RunSummary& s) const {
   s.duration_s = t_last_s_;
-  s.ticks = ticks_;
   s.left_seen = left_seen_;
   s.right_seen = right_seen_;
   s.events = events_;
@@ -36,8 +34,8 @@ std::string run_summary_json(const RunSummary& s) {
   j["mode"] = "robot";
   j["method"] = s.method;
   j["duration_s"] = summary_number(s.duration_s);
-  const double ticks = s.ticks > 0 ? static_cast<double>(s.ticks) : kNan;
-  j["detection"] = {{"frames", s.ticks},
+  const double ticks = s.loop.ticks > 0 ? static_cast<double>(s.loop.ticks) : kNan;
+  j["detection"] = {{"frames", s.loop.ticks},
                     {"left_leg_rate", summary_number(static_cast<double>(s.left_seen) / ticks)},
                     {"right_leg_rate", summary_number(static_cast<double>(s.right_seen) / ticks)},
                     {"tracking", s.detector_tracking},

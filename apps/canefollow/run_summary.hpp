@@ -17,7 +17,7 @@ struct RunSummary {
   std::string method;
   double duration_s = 0.0;  // the loop's time of its last tick
   double wall_s = 0.0;
-  long ticks = 0, left_seen = 0, right_seen = 0;
+  long left_seen = 0, right_seen = 0;  // ticks with the leg detected (of loop.ticks)
   bool detector_tracking = false;
   long full_searches = 0, skipped_frames = 0;
   std::vector<SafetyEventRecord> events;
@@ -38,7 +38,7 @@ class RunSummaryCollector {
   void fill(RunSummary& s) const;
 
  private:
-  long ticks_ = 0, left_seen_ = 0, right_seen_ = 0;
+  long left_seen_ = 0, right_seen_ = 0;
   double t_last_s_ = 0.0;
   std::vector<SafetyEventRecord> events_;
   LoopStats loop_;

@@ -273,16 +273,12 @@ TrialResult run_trial(const Config& cfg_given, const TrialOptions& opts) {
   return r;
 }
 
-void TrialResult::set_link_and_loop(const BaseStatus& status, const LoopStats& loop) {
+void TrialResult::set_link_and_loop(const BaseStatus& status, const LoopStats& loop_stats) {
   commands_sent = status.commands_sent;
   host_rx_errors = status.host_rx_errors;
   host_lost_frames = status.host_lost_frames;
   mcu_rx_errors = status.rx_errors;
-  loop_ticks = loop.ticks;
-  loop_overruns = loop.overruns;
-  loop_max_late_s = loop.max_late_s;
-  loop_stalls = loop.stalls;
-  loop_deadline_misses = loop.deadline_misses;
+  loop = loop_stats;
 }
 
 }  // namespace canefollow

@@ -10,6 +10,7 @@
 #include "canefollow/config/config.hpp"
 #include "canefollow/metrics/error_stats.hpp"
 #include "canefollow/metrics/transient_metrics.hpp"
+#include "canefollow/runtime/following_loop.hpp"
 #include "data_dir.hpp"  // scenarios_dir(), tools_dir()
 #include "timing_summary.hpp"
 
@@ -94,7 +95,6 @@ struct TransientRecord {
 };
 
 struct BaseStatus;
-struct LoopStats;
 
 struct TrialResult {
   std::string scenario, subject, ground, method, sensing;
@@ -135,8 +135,7 @@ struct TrialResult {
   std::uint64_t commands_sent = 0;
   std::uint32_t host_rx_errors = 0, host_lost_frames = 0, mcu_rx_errors = 0;
   // The loop's timing (runtime/following_loop.hpp LoopStats).
-  long loop_ticks = 0, loop_overruns = 0, loop_stalls = 0, loop_deadline_misses = 0;
-  double loop_max_late_s = 0.0;
+  LoopStats loop;
   TimingSummary timing;  // the stages' wall times and the frames' ages (docs/timing.md)
   // The link's counts from the newest status and the loop's timing.
   void set_link_and_loop(const BaseStatus& status, const LoopStats& loop);

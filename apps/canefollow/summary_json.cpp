@@ -229,13 +229,7 @@ std::string summary_json(const TrialResult& r) {
                {"host_rx_errors", r.host_rx_errors},
                {"host_lost_frames", r.host_lost_frames},
                {"mcu_rx_errors", r.mcu_rx_errors}};
-  LoopStats loop;
-  loop.ticks = r.loop_ticks;
-  loop.overruns = r.loop_overruns;
-  loop.max_late_s = r.loop_max_late_s;
-  loop.stalls = r.loop_stalls;
-  loop.deadline_misses = r.loop_deadline_misses;
-  j["loop"] = loop_json(loop, r.timing);
+  j["loop"] = loop_json(r.loop, r.timing);
   Json velocity = Json::array();
   for (const VelocitySegmentResult& v : r.velocity_tracking)
     velocity.push_back({{"axis", v.axis},

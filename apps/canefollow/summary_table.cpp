@@ -98,9 +98,9 @@ std::string summary_table(const TrialResult& r) {
     out += fmt::format("  {} camera health events:\n", r.health_events.size());
   for (const HealthEventRecord& e : r.health_events)
     out += fmt::format("    t = {:7.2f} s  {}\n", e.t_s, e.message);
-  if (r.loop_overruns > 0 || r.loop_stalls > 0)
+  if (r.loop.overruns > 0 || r.loop.stalls > 0)
     out += fmt::format("  loop: {} overruns, {} stalls in {} ticks, max {:.1f} ms late\n",
-                       r.loop_overruns, r.loop_stalls, r.loop_ticks, 1e3 * r.loop_max_late_s);
+                       r.loop.overruns, r.loop.stalls, r.loop.ticks, 1e3 * r.loop.max_late_s);
   if (!r.velocity_tracking.empty()) {
     out += "\n  Test 1, velocity tracking (mean |commanded - realised|):\n";
     for (const VelocitySegmentResult& v : r.velocity_tracking)

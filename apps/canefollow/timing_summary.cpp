@@ -19,7 +19,6 @@ void TimingCollector::add(const TickRecord& rec, TrialWriter* writer) {
   for (std::size_t i = 0; i < row.stages_s.size(); ++i) stages_[i].add(row.stages_s[i]);
   capture_to_command_.add(t.capture_to_command_s);
   arrival_to_command_.add(t.arrival_to_command_s);
-  deadline_misses_ += t.deadline_miss ? 1 : 0;
   if (writer != nullptr) writer->write_timing(row);
 }
 
@@ -28,7 +27,6 @@ TimingSummary TimingCollector::summary() const {
   for (std::size_t i = 0; i < stages_.size(); ++i) s.stages[i] = stages_[i].quantiles();
   s.capture_to_command = capture_to_command_.quantiles();
   s.arrival_to_command = arrival_to_command_.quantiles();
-  s.deadline_misses = deadline_misses_;
   return s;
 }
 

@@ -21,7 +21,6 @@ struct TimingSummary {
   std::array<LatencyQuantiles, 7> stages{};  // wall time, kTimingStages' order
   LatencyQuantiles capture_to_command{};     // loop clock: the oldest new frame of each tick
   LatencyQuantiles arrival_to_command{};
-  long deadline_misses = 0;
 };
 
 class TimingCollector {
@@ -35,7 +34,6 @@ class TimingCollector {
  private:
   std::array<LatencyAccumulator, 7> stages_;
   LatencyAccumulator capture_to_command_, arrival_to_command_;
-  long deadline_misses_ = 0;
 };
 
 }  // namespace canefollow

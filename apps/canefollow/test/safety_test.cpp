@@ -477,9 +477,9 @@ events:
   - {type: loop_stall, t_s: 8.0, duration_s: 0.3}
 )");
   const Trial t = run_scenario("loop_stall", sc, 12.0);
-  EXPECT_EQ(t.result.loop_stalls, 1);
-  EXPECT_EQ(t.result.loop_overruns, 1);
-  EXPECT_NEAR(t.result.loop_max_late_s, 0.3, 0.01);
+  EXPECT_EQ(t.result.loop.stalls, 1);
+  EXPECT_EQ(t.result.loop.overruns, 1);
+  EXPECT_NEAR(t.result.loop.max_late_s, 0.3, 0.01);
   const Json s = Json::parse(read_text(t.result.out_dir / "summary.json"));
   EXPECT_EQ(s["loop"]["stalls"].number, 1.0);
   EXPECT_EQ(s["loop"]["overruns"].number, 1.0);

@@ -63,7 +63,7 @@ TEST(VelocityBench, TheLoopRunsTheBenchAndTheBaseFollowsTheProfile) {
   const TrialResult r = run_trial(default_config(), opts);
   // Ticks at 0, 1/120, ..., 12 s: 1441, each one a tick of the loop.
   EXPECT_EQ(r.frames, 1441);
-  EXPECT_EQ(r.loop_ticks, 1441);
+  EXPECT_EQ(r.loop.ticks, 1441);
   EXPECT_NEAR(r.duration_s, 12.0, 1e-9);
   EXPECT_FALSE(r.follows);
   ASSERT_EQ(r.velocity_tracking.size(), 18u);
