@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/core/utility.hpp>
 
 namespace canefollow::sim {
 
@@ -114,6 +115,10 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
   std::normal_distribution<double> drift(0.0, 0.004);
   int cam = 0;
   double t_capture_s = 0.0;
+  n_jobs_ = 0;
+  std::vector<bool> has_frame(cfg_.cameras.size());
+  for (std::size_t i = 0; i < has_frame.size(); ++i)
+    has_frame[i] = last_frame_[i].camera == static_cast<int>(i);
   while (schedule_->next_due(t_s, rng_, cam, t_capture_s)) {
     const auto i = static_cast<std::size_t>(cam);
     const SceneSnapshot& scene = history.at_or_before(t_capture_s);
@@ -127,8 +132,12 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
     }
     if (camera_failed(cam, scene.t_s)) continue;
     if (u01(rng_) < params_.drop_rate) continue;
-    if (camera_frozen(cam, scene.t_s) && last_frame_[i].camera == cam) {
-      frames.push_back(last_frame_[i]);  // the same image, its old capture time
+    if (camera_frozen(cam, scene.t_s) && has_frame[i]) {
+      // The same image as the camera's last frame, its old capture time (filled in once the
+      // frames are rendered).
+      CameraFrame frozen;
+      frozen.camera = -1 - cam;
+      frames.push_back(std::move(frozen));
       continue;
     }
     const Pose3 X_world_cam = scene.X_world_body * X_body_cam_[i];
@@ -185,10 +194,57 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
     frame.camera = cam;
     frame.t_capture_s = scene.t_s;
     frame.has_image = true;
-    frame.image = renderers_[i].render(X_cam_world, tags_, cylinders_, settings, rng_,
-                                       effects_on_ ? &effects_rng_ : nullptr);
-    last_frame_[i] = frame;  // shares the image (cv::Mat), no copy
+    // Rendered below, the cameras in parallel: each frame's randomness from generators of
+    // its own, seeded here in capture order, so the frames do not depend on the threads.
+    RenderJob& job = next_job();
+    job.frame_index = frames.size();
+    job.camera = cam;
+    job.X_cam_world = X_cam_world;
+    job.tags = tags_;
+    job.cylinders = cylinders_;
+    job.settings = settings;
+    job.seed = rng_();
+    job.effects_seed = effects_on_ ? effects_rng_() : 0u;
+    has_frame[i] = true;
     frames.push_back(std::move(frame));
+  }
+  render_jobs(frames);
+}
+
+ImageCameras::RenderJob& ImageCameras::next_job() {
+  if (n_jobs_ == jobs_.size()) jobs_.emplace_back();
+  return jobs_[n_jobs_++];
+}
+
+void ImageCameras::render_jobs(std::vector<CameraFrame>& frames) {
+  // One task per camera (a Renderer caches its textures: one thread each), its frames in
+  // capture order.
+  std::vector<int> cameras;
+  for (std::size_t j = 0; j < n_jobs_; ++j) {
+    if (std::find(cameras.begin(), cameras.end(), jobs_[j].camera) == cameras.end())
+      cameras.push_back(jobs_[j].camera);
+  }
+  cv::parallel_for_(cv::Range(0, static_cast<int>(cameras.size())), [&](const cv::Range& r) {
+    for (int k = r.start; k < r.end; ++k) {
+      for (std::size_t j = 0; j < n_jobs_; ++j) {
+        RenderJob& job = jobs_[j];
+        if (job.camera != cameras[static_cast<std::size_t>(k)]) continue;
+        std::mt19937 rng(job.seed);
+        std::mt19937 effects_rng(job.effects_seed);
+        frames[job.frame_index].image = renderers_[static_cast<std::size_t>(job.camera)].render(
+            job.X_cam_world, job.tags, job.cylinders, job.settings, rng,
+            effects_on_ ? &effects_rng : nullptr);
+      }
+    }
+  });
+  // In capture order: each rendered frame is its camera's last; a frozen camera's frame is a
+  // copy of it (the image shared, not copied).
+  for (CameraFrame& f : frames) {
+    if (f.camera >= 0) {
+      last_frame_[static_cast<std::size_t>(f.camera)] = f;
+    } else {
+      f = last_frame_[static_cast<std::size_t>(-1 - f.camera)];
+    }
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -81,15 +82,16 @@ Renderer::Renderer(const CameraConfig& camera, const std::string& family)
     }
     origin_x_ = std::floor(min_x) - 2.0;
     origin_y_ = std::floor(min_y) - 2.0;
-    map_x_.create(camera.height, camera.width, CV_32FC1);
-    map_y_.create(camera.height, camera.width, CV_32FC1);
+    cv::Mat map_x(camera.height, camera.width, CV_32FC1);
+    cv::Mat map_y(camera.height, camera.width, CV_32FC1);
     for (int v = 0; v < camera.height; ++v) {
       for (int u = 0; u < camera.width; ++u) {
         const cv::Point2f& p = ideal[static_cast<size_t>(v * camera.width + u)];
-        map_x_.at<float>(v, u) = static_cast<float>(p.x - origin_x_);
-        map_y_.at<float>(v, u) = static_cast<float>(p.y - origin_y_);
+        map_x.at<float>(v, u) = static_cast<float>(p.x - origin_x_);
+        map_y.at<float>(v, u) = static_cast<float>(p.y - origin_y_);
       }
     }
+    cv::convertMaps(map_x, map_y, map_xy_, map_frac_, CV_16SC2);
   }
   ideal_size_ = cv::Size(static_cast<int>(std::ceil(max_x - origin_x_)) + 3,
                          static_cast<int>(std::ceil(max_y - origin_y_)) + 3);
@@ -158,7 +160,10 @@ cv::Mat Renderer::render(const Pose3& X_cam_world, const std::vector<RenderTag>&
   const double bottom = level(rng);
   for (int r = 0; r < big.height; ++r) {
     const double a = static_cast<double>(r) / std::max(1, big.height - 1);
-    canvas.row(r).setTo(cv::Scalar::all((1.0 - a) * top + a * bottom));
+    // (memset: Mat::setTo replicates the value byte by byte into a buffer per call, which
+    // took a quarter of an image-mode trial's time; the same saturated grey level.)
+    std::memset(canvas.ptr(r), cv::saturate_cast<uint8_t>((1.0 - a) * top + a * bottom),
+                static_cast<size_t>(big.width));
   }
   std::uniform_real_distribution<double> ux(0.0, big.width);
   std::uniform_real_distribution<double> uy(0.0, big.height);
@@ -338,7 +343,7 @@ cv::Mat Renderer::render(const Pose3& X_cam_world, const std::vector<RenderTag>&
   cv::resize(canvas, ideal, ideal_size_, 0, 0, cv::INTER_AREA);
   cv::Mat image;
   if (distorted_) {
-    cv::remap(ideal, image, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::remap(ideal, image, map_xy_, map_frac_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   } else {
     const cv::Rect view(static_cast<int>(-origin_x_), static_cast<int>(-origin_y_), camera_.width,
                         camera_.height);

@@ -2,6 +2,7 @@
 // vignetting, the exposure gain, sensor noise, quantisation and MJPEG compression.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -38,6 +39,40 @@ cv::Mat psf_kernel(double sigma_px) {
   cv::Mat k;
   kernel(0.5 * (lo + hi)).convertTo(k, CV_32F);
   return k;
+}
+
+// Standard normal samples, drawn once per process from a fixed seed: a frame's noise is a
+// contiguous run of them at an offset drawn from the frame's generator. Drawing 307,200
+// normals per 640x480 frame took 0.8 ms, as long as the rest of the effects together; a run at
+// another offset is other samples, independent pixel by pixel (two frames share a sample
+// only where their offsets differ by less than the image's size, and then at other pixels).
+constexpr std::size_t kNoiseTableSize = std::size_t{1} << 22;  // 4 Mi floats, 16 MB
+
+const std::vector<float>& noise_table() {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(kNoiseTableSize);
+    cv::RNG rng(0x5eed0fa11u);
+    cv::Mat view(1, static_cast<int>(t.size()), CV_32F, t.data());
+    rng.fill(view, cv::RNG::NORMAL, 0.0, 1.0);
+    return t;
+  }();
+  return table;
+}
+
+// The frame's standard normal noise, of `size`: a run of the table from an offset drawn from
+// `seed`, or (an image larger than a quarter of the table) drawn afresh.
+cv::Mat unit_noise(cv::Size size, uint64_t seed) {
+  const auto n = static_cast<std::size_t>(size.area());
+  if (n <= kNoiseTableSize / 4) {
+    const std::vector<float>& table = noise_table();
+    const std::size_t offset = static_cast<std::size_t>(seed % (kNoiseTableSize - n + 1));
+    // (A read-only view: the caller only reads it.)
+    return cv::Mat(size, CV_32F, const_cast<float*>(table.data() + offset));
+  }
+  cv::Mat noise(size, CV_32F);
+  cv::RNG cv_rng(seed);
+  cv_rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
+  return noise;
 }
 
 }  // namespace
@@ -90,26 +125,23 @@ cv::Mat apply_camera_effects(const cv::Mat& image, const RenderSettings& setting
     }
   }
   if (settings.noise_sigma > 0.0 || fx.full_well_e > 0.0) {
-    cv::Mat noise(f.size(), CV_32F);
     // Drawn from `rng` either way, so its sequence does not depend on the effects.
     const uint64_t scene_seed = static_cast<uint64_t>(rng()) << 32 | rng();
     if (fx.full_well_e > 0.0) {
-      // Photon transfer: variance (k read)^2 + k signal, k grey levels per electron.
+      // Photon transfer: variance (k read)^2 + k signal, k grey levels per electron; in
+      // whole-image operations (vectorised).
       const uint64_t seed = static_cast<uint64_t>((*effects_rng)()) << 32 | (*effects_rng)();
-      cv::RNG cv_rng(seed);
-      cv_rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
-      const auto k = static_cast<float>(fx.grey_per_electron());
-      const auto read2 = static_cast<float>(fx.grey_per_electron() * fx.read_noise_e *
-                                            fx.grey_per_electron() * fx.read_noise_e);
-      for (int v = 0; v < f.rows; ++v) {
-        float* p = f.ptr<float>(v);
-        const float* n = noise.ptr<float>(v);
-        for (int u = 0; u < f.cols; ++u) p[u] += n[u] * std::sqrt(read2 + k * std::max(p[u], 0.0f));
-      }
+      const cv::Mat noise = unit_noise(f.size(), seed);
+      const double k = fx.grey_per_electron();
+      const double read2 = k * fx.read_noise_e * k * fx.read_noise_e;
+      cv::Mat sigma;
+      cv::max(f, 0.0, sigma);
+      sigma.convertTo(sigma, CV_32F, k, read2);
+      cv::sqrt(sigma, sigma);
+      cv::multiply(sigma, noise, sigma);
+      f += sigma;
     } else {
-      cv::RNG cv_rng(scene_seed);
-      cv_rng.fill(noise, cv::RNG::NORMAL, 0.0, settings.noise_sigma);
-      f += noise;
+      cv::scaleAdd(unit_noise(f.size(), scene_seed), settings.noise_sigma, f, f);
     }
   }
   cv::Mat out;

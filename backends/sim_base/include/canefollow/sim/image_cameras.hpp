@@ -69,6 +69,19 @@ class ImageCameras {
   bool camera_failed(int camera, double t_s) const;
   bool camera_frozen(int camera, double t_s) const;
   bool tag_hidden(int tag_id, int leg, double t_s) const;
+  // A frame to render: the scene as the camera sees it and the seeds of its randomness.
+  struct RenderJob {
+    std::size_t frame_index = 0;
+    int camera = 0;
+    Pose3 X_cam_world = Pose3::Identity();
+    std::vector<RenderTag> tags;
+    std::vector<RenderCylinder> cylinders;
+    RenderSettings settings;
+    std::mt19937::result_type seed = 0;
+    std::mt19937::result_type effects_seed = 0;
+  };
+  RenderJob& next_job();
+  void render_jobs(std::vector<CameraFrame>& frames);
 
   Config cfg_;
   const SimWorld& world_;
@@ -89,6 +102,8 @@ class ImageCameras {
   std::vector<RenderCylinder> cylinders_;
   std::optional<FrameSchedule> schedule_;
   std::vector<CameraFrame> last_frame_;  // delivered again while a camera is frozen
+  std::vector<RenderJob> jobs_;          // this read's frames to render (reused)
+  std::size_t n_jobs_ = 0;
 };
 
 }  // namespace canefollow::sim

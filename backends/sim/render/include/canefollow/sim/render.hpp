@@ -122,8 +122,11 @@ class Renderer {
   double origin_y_ = 0.0;
   cv::Size ideal_size_;
   bool distorted_ = false;
-  cv::Mat map_x_;  // output pixel -> ideal canvas pixel (CV_32FC1), when distorted_
-  cv::Mat map_y_;
+  // Output pixel -> ideal canvas pixel, when distorted_: the fixed-point form of the float
+  // maps (cv::convertMaps, CV_16SC2 and CV_16UC1), which remap's bilinear path computes from
+  // float maps on every call anyway, so the image is the same.
+  cv::Mat map_xy_;
+  cv::Mat map_frac_;
   cv::Mat radius2_;  // squared image radius over that of the corner, per output pixel (CV_32F)
   mutable std::vector<TagTexture> textures_;
 };
