@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `canefollow run --frames` end to end without cameras: a 3 s image-mode walk records its
+# `canefollow run --frames` end to end without cameras: a 10 s image-mode walk records its
 # frames (sim --record-frames), canefollow-mcu --pty is the microcontroller, and the run plays
 # the recording through the capture path in real time. Checks the accounting, not the speed
 # (docs/timing.md): every recorded frame reaches its camera's channel (capture.json frames =
@@ -8,13 +8,15 @@
 # clock does not drift from the real one (ticks, the slots the overruns dropped and the
 # aligner's shifts account for the time from the first tick to the last); the legs are
 # detected on about the share of ticks the simulated trial detected them on; wheel commands
-# were sent while following; the output folder is complete. A damaged recording is refused
-# (exit 2) naming the file and the offset.
+# were sent while following; the output folder is complete. The run records the frames it
+# played (run --record-frames), and that recording played again (a field session replayed
+# offline, detection included) hands over every frame and detects the legs as the first run
+# did. A damaged recording is refused (exit 2) naming the file and the offset.
 # Usage: run_frames_test.sh CANEFOLLOW CANEFOLLOW_MCU TMPDIR
 set -euo pipefail
 cf=$1 mcu=$2 dir=$3
 rm -rf "$dir" && mkdir -p "$dir"
-"$cf" sim --sensing image --scenario walk --duration 3 --quiet --no-figures --no-mcap \
+"$cf" sim --sensing image --scenario walk --duration 10 --quiet --no-figures --no-mcap \
   --out "$dir/sim" --record-frames "$dir/walk.cfframes" >/dev/null
 "$mcu" --pty --duration 120 >"$dir/pty.txt" 2>"$dir/mcu.err" &
 mcu_pid=$!
@@ -23,14 +25,15 @@ for _ in $(seq 50); do [ -s "$dir/pty.txt" ] && break; sleep 0.1; done
 pty=$(head -1 "$dir/pty.txt")
 printf 'base:\n  serial:\n    port: %s\n' "$pty" >"$dir/robot.yaml"
 "$cf" run --config "$dir/robot.yaml" --frames "$dir/walk.cfframes" --out "$dir/run" --quiet \
-  --no-mcap 2>"$dir/run.err"
+  --no-mcap --record-frames "$dir/run.cfframes" 2>"$dir/run.err"
 for f in config.yaml log.csv detections.csv timing.csv capture.json summary.json \
   camera_info/cam0.yaml camera_info/cam3.yaml; do
   test -s "$dir/run/$f" || { echo "missing $f"; exit 1; }
 done
-# 3 s of 4 cameras at 120 Hz, less the simulator's dropped frames: at least 1400 frames.
-frames=$(grep -o '"frames": [0-9]*' "$dir/run/capture.json" | awk '{s += $2} END {print s}')
-[ "$frames" -ge 1400 ] || { echo "only $frames frames played"; cat "$dir/run/capture.json"; exit 1; }
+# 10 s of 4 cameras at 120 Hz, less the simulator's dropped frames: at least 4700 frames.
+count_frames() { grep -o '"frames": [0-9]*' "$1" | awk '{s += $2} END {print s}'; }
+frames=$(count_frames "$dir/run/capture.json")
+[ "$frames" -ge 4700 ] || { echo "only $frames frames played"; cat "$dir/run/capture.json"; exit 1; }
 /usr/bin/python3 - "$dir/sim" "$dir/run" <<'PY'
 import csv, json, math, sys
 sim, run = sys.argv[1], sys.argv[2]
@@ -84,6 +87,24 @@ print(f"accounting ok: {len(rows)} ticks, {overruns} overruns, {dropped} dropped
       f"{misses} deadline misses, arrival to command p99 {loop['arrival_to_command_ms']['p99']} ms")
 PY
 ! grep -q '"undecodable": [1-9]' "$dir/run/capture.json" || { echo "undecodable frames"; exit 1; }
+# The run's own recording, played again: every frame it handed over is in it, and the legs
+# are detected on the first run's share of ticks (within 0.05: the ticks fall differently on
+# the frames' times, the images are the same bytes).
+"$cf" run --config "$dir/robot.yaml" --frames "$dir/run.cfframes" --out "$dir/replay" --quiet \
+  --no-mcap 2>"$dir/replay.err"
+replayed=$(count_frames "$dir/replay/capture.json")
+[ "$replayed" -eq "$frames" ] || { echo "recorded $replayed of $frames frames"; exit 1; }
+/usr/bin/python3 - "$dir/run" "$dir/replay" <<'PY'
+import csv, sys
+rates = []
+for d in sys.argv[1:]:
+    rows = list(csv.DictReader(open(f"{d}/log.csv")))
+    n = min(len(rows), 1200)  # the 10 s of frames, not the stop after them
+    rates.append([sum(float(r[c]) > 0 for r in rows[:n]) / n for c in ("left_tags", "right_tags")])
+for leg, a, b in zip(("left", "right"), *rates):
+    if abs(a - b) > 0.05: print(f"{leg} leg: run {a:.3f}, replay {b:.3f}"); sys.exit(1)
+print(f"replay ok: legs on {rates[1][0]:.3f} / {rates[1][1]:.3f} of ticks (run {rates[0][0]:.3f} / {rates[0][1]:.3f})")
+PY
 [ "$(wc -l <"$dir/run/log.csv")" -gt 10 ] || { echo "too few ticks"; exit 1; }
 # A cut-short recording: exit 2, one line naming the file and the offset; no output folder.
 head -c 100000 "$dir/walk.cfframes" >"$dir/cut.cfframes"

@@ -30,6 +30,8 @@ void RecordingPlayer::push(const FrameRecord& r) {
   a.frame.t_capture_s = start_s_ + (r.t_capture_s - t0_s_);
   a.frame.t_arrival_s = a.due_s;
   a.frame.sequence = r.sequence;
+  a.jpeg = r.jpeg;
+  a.flags = r.flags;
   ahead_.push_back(std::move(a));
 }
 
@@ -71,7 +73,7 @@ int RecordingPlayer::deliver_until(double now_s) {
     if (a.frame.grey.empty()) {
       ++decode_failures_;
     } else {
-      sink_(a.camera, std::move(a.frame));
+      sink_(a.camera, std::move(a.frame), a.jpeg, a.flags);
       ++delivered_;
       ++n;
     }
@@ -128,13 +130,15 @@ void start_recording_playback(CaptureSource& source, const std::filesystem::path
                               PlaybackClock& clock) {
   const RecordingSummary summary = scan_recording(path);  // damage is refused before the start
   auto player = std::make_shared<RecordingPlayer>(
-      path, start_s, [&source, expected](int camera, CapturedFrame f) {
+      path, start_s,
+      [&source, expected](int camera, CapturedFrame f, std::span<const std::uint8_t> jpeg,
+                          std::uint16_t flags) {
         const auto c = static_cast<std::size_t>(camera);
         if (c < expected.size() && !expected[c].empty() && f.grey.size() != expected[c]) {
           source.count_decode_failure(camera);
           return;
         }
-        source.deliver(camera, std::move(f));
+        source.deliver(camera, std::move(f), jpeg, flags);
       });
   player->end_cameras_that_stop(
       summary, kCameraStopsBeforeEnd_s, [&source](int camera, double t_s) {

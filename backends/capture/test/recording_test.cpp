@@ -235,7 +235,7 @@ TEST(RecordingPlayer, HandsFramesOnAtTheirRecordedTimesShiftedToTheStart) {
   std::vector<Got> got;
   FakeClock clock;
   clock.now_ = 99.0;
-  RecordingPlayer player(path, 100.0, [&](int camera, CapturedFrame f) {
+  RecordingPlayer player(path, 100.0, [&](int camera, CapturedFrame f, auto, auto) {
     got.push_back(
         {camera, clock.now_, f.t_capture_s, f.t_arrival_s, f.sequence, f.grey.at<uchar>(0, 0)});
   });
@@ -271,7 +271,7 @@ TEST(RecordingPlayer, ABadJpegIsCountedAndDamageLaterInTheFileIsReportedAfterThe
   put_bytes(path, bytes);
   int delivered = 0;
   FakeClock clock;
-  RecordingPlayer player(path, 0.0, [&](int, CapturedFrame) { ++delivered; });
+  RecordingPlayer player(path, 0.0, [&](int, CapturedFrame, auto, auto) { ++delivered; });
   const std::string error = play_recording(player, clock, {});
   EXPECT_THAT(error, HasSubstr(path.string() + ": offset "));
   EXPECT_THAT(error, HasSubstr("record cut short"));
@@ -294,6 +294,10 @@ TEST(RecordingPlayer, PlaysThroughTheCaptureSourceToTheLoopAndEnds) {
   FakeClock clock;
   clock.now_ = 3.0;
   CaptureSource source(2, 1.0 / 120.0, /*end_when_drained=*/true);
+  // A played run records what it played (canefollow run --frames --record-frames).
+  const fs::path again = tmp_file("player_source_again");
+  FrameRecorder recorder(again);
+  source.set_recorder(&recorder);
   start_recording_playback(source, path, 3.0, {{64, 48}, {64, 48}}, clock);
   std::vector<CameraFrame> frames;
   int reads = 0;
@@ -315,6 +319,24 @@ TEST(RecordingPlayer, PlaysThroughTheCaptureSourceToTheLoopAndEnds) {
     EXPECT_EQ(s.end_reason, "");  // both played out to the end (4 ms apart)
     EXPECT_EQ(s.mailbox.taken + s.mailbox.overwritten, 6u);
   }
+  // The same bytes, sequences and flags, the times on the run's clock: shifted by the start
+  // (3.0 s) less the first arrival (0.51 s).
+  recorder.close();
+  FrameRecordingReader original(path), recorded(again);
+  FrameRecord a, b;
+  int n = 0;
+  while (original.next(a)) {
+    ASSERT_TRUE(recorded.next(b)) << n;
+    EXPECT_EQ(b.camera, a.camera);
+    EXPECT_EQ(b.sequence, a.sequence);
+    EXPECT_EQ(b.flags, a.flags);
+    EXPECT_EQ(b.jpeg, a.jpeg) << n;
+    EXPECT_NEAR(b.t_capture_s, a.t_capture_s + 2.49, 1e-9);
+    EXPECT_NEAR(b.t_arrival_s, a.t_arrival_s + 2.49, 1e-9);
+    ++n;
+  }
+  EXPECT_EQ(n, 12);
+  EXPECT_FALSE(recorded.next(b));
 }
 
 // A camera unplugged while recording: its frames stop at 0.19 s (after the start) while the

@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <opencv2/core/types.hpp>
+#include <span>
 #include <stop_token>
 #include <string>
 #include <vector>
@@ -30,7 +31,10 @@ inline constexpr double kDecodeAhead_s = 0.01;
 class RecordingPlayer {
  public:
   /// Where a decoded frame goes: (camera, frame).
-  using Sink = std::function<void(int, CapturedFrame)>;
+  /// Gets each frame with its recorded MJPEG bytes and flags (for a recorder: a played run
+  /// records the same bytes again).
+  using Sink =
+      std::function<void(int, CapturedFrame, std::span<const std::uint8_t>, std::uint16_t)>;
   /// Opens the recording and reads its first record; throws RecordingError (naming the file and
   /// the offset) for a file it cannot play. `start_s`: the player clock's time of the
   /// recording's first arrival. `expected`: the frame size (empty: any); a frame of another
@@ -61,6 +65,8 @@ class RecordingPlayer {
     int camera = 0;
     double due_s = 0.0;
     CapturedFrame frame;  // grey empty: the frame did not decode
+    std::vector<std::uint8_t> jpeg;
+    std::uint16_t flags = 0;
   };
   /// Reads (and decodes) records until one is due after `horizon_s` or the file ends; damage
   /// is kept in error_ for deliver_until to throw in its turn.
