@@ -1,6 +1,7 @@
 #include "canefollow/fusion/leg_fusion.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -10,6 +11,9 @@
 namespace canefollow {
 
 namespace {
+// Two calves of a walking person differ in yaw by at most about 16 deg (each swings about
+// +-8 deg with the gait, docs/improved-method.md); beyond 20 deg one of them is wrong.
+constexpr double kLegYawDisagreementRad = 20.0 * M_PI / 180.0;
 
 const Vec3 kNanVec3(kNan, kNan, kNan);
 
@@ -261,8 +265,9 @@ const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses
     }
   }
 
-  out_.yaw_observed =
-      (have_fix[0] && yaw_observable(ticks[0])) || (have_fix[1] && yaw_observable(ticks[1]));
+  const std::array<bool, 2> leg_yaw_observed{have_fix[0] && yaw_observable(ticks[0]),
+                                             have_fix[1] && yaw_observable(ticks[1])};
+  out_.yaw_observed = leg_yaw_observed[0] || leg_yaw_observed[1];
 
   // Eq. 11: the point-foot model, P_hc = (z_l + z_r) / 2.
   const Pose2& zl = legs[0].z;
@@ -291,6 +296,16 @@ const FusionOutput& LegFusion::update(double t_s, std::span<const TagPose> poses
     const Vec2 mid = 0.5 * (ankle_offset_[0] + ankle_offset_[1]);
     out_.P_ankles_raw.x += mid.x();
     out_.P_ankles_raw.y += mid.y();
+  }
+  // The tracker's heading fix (yaw_observed): with one leg's yaw observed (two tags or two
+  // cameras) and the other's a single tag's or a prediction that disagrees with it by more
+  // than two walking calves do, the observed leg's yaw, not the bisector: the other is then
+  // most likely a single tag's flipped solve (one read -62 deg beside an observed -6 deg on
+  // paper-path, and the bisector turned the robot's cameras off a walking user:
+  // docs/improved-method.md).
+  if (is_finite(out_.P_ankles_raw) && leg_yaw_observed[0] != leg_yaw_observed[1] &&
+      std::abs(wrap_angle(zl.theta - zr.theta)) > kLegYawDisagreementRad) {
+    out_.P_ankles_raw.theta = legs[leg_yaw_observed[0] ? 0 : 1].z.theta;
   }
 
   // Low-pass, theta unwrapped before filtering.

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -308,6 +309,54 @@ TEST(LegFusionFlip, TwoUprightSolutionsAreDecidedByThePredictedLegState) {
   const FusionOutput& out = fusion.update(1.0 / 120.0, swapped);
   EXPECT_EQ(out.detections[0].solution, 1);
   EXPECT_LT(position_error_m(out.leg(Leg::kLeft).z, kLeft), 1e-3);
+}
+
+// The tracker's heading fix (P_ankles_raw.theta) with one leg's yaw observed (two detections)
+// and the other's a single tag's: the bisector while the two agree as walking calves do (the
+// scene's +5 and -8 deg), the observed leg's yaw alone, exactly, when the single tag's is off
+// by more than 20 deg (-8 - 40 = -48 deg: as a flipped solve; one read -62 deg beside an
+// observed -6 deg on paper-path and turned the robot off a walking user,
+// docs/improved-method.md). Eq. 11's midpoint (P_hc_raw) keeps the bisector either way.
+TEST(LegFusionScene, ASingleTagsYawThatContradictsTheObservedLegIsLeftOutOfTheHeading) {
+  const Config cfg = config_for(Method::kImproved);
+  int checked = 0;
+  for (const double off_deg : {0.0, -40.0}) {
+    for (std::size_t observed = 0; observed < 2; ++observed) {
+      const std::size_t single = 1 - observed;
+      LegPose left = kLeft, right = kRight;
+      (single == 0 ? left : right).yaw_rad += deg_to_rad(off_deg);
+      std::array<std::vector<TagPose>, 2> by_leg;
+      for (const TagPose& p : render(cfg, left, right, 0.0, nullptr)) {
+        by_leg[static_cast<std::size_t>(assign_tag(p.detection.tag_id, cfg.tags).leg)].push_back(p);
+      }
+      // Two detections of different tags or cameras on one leg, one on the other.
+      const std::vector<TagPose>& o = by_leg[observed];
+      const TagPose* second = nullptr;
+      for (const TagPose& p : o) {
+        if (p.detection.tag_id != o[0].detection.tag_id ||
+            p.detection.camera != o[0].detection.camera)
+          second = &p;
+      }
+      if (second == nullptr || by_leg[single].empty()) continue;
+      LegFusion fusion(cfg);
+      const std::vector<TagPose> input{o[0], *second, by_leg[single][0]};
+      const FusionOutput& out = fusion.update(0.0, input);
+      ASSERT_TRUE(out.yaw_observed);
+      ++checked;
+      const double yaw_observed = out.legs[observed].z.theta;
+      const double yaw_single = out.legs[single].z.theta;
+      const double bisector = wrap_angle(yaw_single + 0.5 * wrap_angle(yaw_observed - yaw_single));
+      EXPECT_NEAR(out.P_hc_raw.theta, bisector, 1e-12);
+      if (off_deg == 0.0) {
+        EXPECT_LT(std::abs(rad_to_deg(wrap_angle(yaw_observed - yaw_single))), 20.0);
+        EXPECT_DOUBLE_EQ(out.P_ankles_raw.theta, out.P_hc_raw.theta) << observed;
+      } else {
+        EXPECT_GT(std::abs(rad_to_deg(wrap_angle(yaw_observed - yaw_single))), 20.0);
+        EXPECT_DOUBLE_EQ(out.P_ankles_raw.theta, yaw_observed) << observed;
+      }
+    }
+  }
+  EXPECT_GE(checked, 2);  // each case had a leg seen twice and the other at least once
 }
 
 TEST(LegFusionScene, OnlyTwoTagsOrTwoCamerasMakeALegsHeadingObserved) {

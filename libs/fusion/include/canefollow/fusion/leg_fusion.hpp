@@ -43,8 +43,11 @@ struct FusionOutput {
   double t_s = 0.0;
   std::array<LegEstimate, 2> legs{};  // indexed by Leg::kLeft, Leg::kRight
   std::vector<DetectionRecord> detections;
-  Pose2 P_hc_raw;        // eq. 11; NaN until both legs have a state
-  Pose2 P_ankles_raw;    // P_hc_raw moved to the ankles' midpoint (track_ankles; else = P_hc_raw)
+  Pose2 P_hc_raw;  // eq. 11; NaN until both legs have a state
+  // P_hc_raw moved to the ankles' midpoint (track_ankles; else = P_hc_raw); its theta (the
+  // tracker's heading fix) the observed leg's yaw when only one leg's yaw is observed and the
+  // other's contradicts it by more than 20 deg, else P_hc_raw's.
+  Pose2 P_ankles_raw;
   Pose2 P_hc_filtered;   // Butterworth low-pass of P_hc_raw (theta unwrapped first)
   Vec3 person_velocity;  // body frame [vx, vy, omega] (m/s, rad/s); NaN when unknown
   // This tick brought a leg fix that constrains the leg's heading: two tags of its attachment
