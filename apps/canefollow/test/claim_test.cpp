@@ -47,9 +47,10 @@ struct HeldOut {
 };
 
 TEST(Claim, RealisticWorldImprovedBeatsTheCalibratedPaperBaselineOnHeldOutSubjectsAndSeeds) {
-  // Measured 2026-12-17 (paper-calibrated / improved, cm): P3 / brick / seed 7: raw 5.18 /
-  // 3.62 (1.43x), mean removed 5.18 / 3.55 (1.46x), p95 12.85 / 7.23; P5 / asphalt / seed 11:
-  // raw 6.09 / 3.50 (1.74x), mean removed 6.05 / 3.11 (1.95x), p95 17.05 / 6.05.
+  // Measured 2026-12-24 (paper-calibrated / improved, cm; docs/results.md): P3 / brick /
+  // seed 7: raw 5.18 / 3.69 (1.40x), mean removed 5.18 / 3.62 (1.43x); P5 / asphalt / seed 11:
+  // raw 6.09 / 3.57 (1.71x), mean removed 6.05 / 3.22 (1.88x). (2026-12-17, before the
+  // tracker's heading left out contradicting single tags: P3 3.62 / 3.55, P5 3.50 / 3.11.)
   for (const HeldOut& h : {HeldOut{"P3", "brick", 7}, HeldOut{"P5", "asphalt", 11}}) {
     SCOPED_TRACE(std::string(h.subject) + " / " + h.ground + " / seed " + std::to_string(h.seed));
     const TrialResult base =
@@ -79,8 +80,8 @@ TEST(Claim, RealisticWorldImprovedBeatsTheCalibratedPaperBaselineOnHeldOutSubjec
 }
 
 TEST(Claim, IdealWorldImprovedTracksTheBody1Point8TimesBetterThanThePaperOnHeldOutSubjects) {
-  // Measured 2026-12-17 (paper / improved, cm): P3 / brick / seed 7: 5.88 / 3.20 (1.84x);
-  // P5 / asphalt / seed 11: 7.25 / 3.25 (2.23x).
+  // Measured 2026-12-24 (paper / improved, cm): P3 / brick / seed 7: 5.88 / 3.09 (1.90x);
+  // P5 / asphalt / seed 11: 7.25 / 3.34 (2.17x). (2026-12-17: 3.20 and 3.25.)
   for (const HeldOut& h : {HeldOut{"P3", "brick", 7}, HeldOut{"P5", "asphalt", 11}}) {
     SCOPED_TRACE(std::string(h.subject) + " / " + h.ground + " / seed " + std::to_string(h.seed));
     const TrialResult paper = paper_path(Method::kPaper, h.subject, h.ground, h.seed, "ideal");
