@@ -144,18 +144,21 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
     const Pose3 X_cam_world = X_world_cam.inverse();
     const Pose3 X_cam_world_before = (earlier.X_world_body * X_body_cam_[i]).inverse();
     const CameraConfig& c = cfg_.cameras[i];
+    // Rendered after the loop, the cameras in parallel (render_jobs): the scene as this camera
+    // sees it goes straight into the frame's job.
+    RenderJob& job = next_job();
     // Each tag is blurred by its own image motion (its calf's and the camera's), as in the
     // geometric mode.
-    tags_.clear();
+    job.tags.clear();
     for (int k = 0; k < scene.n_tags; ++k) {
       const SceneTag& st = scene.tags[static_cast<std::size_t>(k)];
       if (tag_hidden(st.id, st.leg, scene.t_s)) continue;
       RenderTag rt{st.X_world_tag, st.id, cfg_.tags.size_m};
       rt.blur_px =
           tag_blur_px(c, X_body_cam_[i], scene, earlier, k, params_.exposure_s, &rt.blur_angle_rad);
-      tags_.push_back(rt);
+      job.tags.push_back(rt);
     }
-    cylinders_.clear();
+    job.cylinders.clear();
     for (int k = 0; k < scene.n_calves; ++k) {
       const SceneCalf& cf = scene.calves[static_cast<std::size_t>(k)];
       RenderCylinder cyl{cf.p_world_a, cf.p_world_b, cf.radius_m + kTrouserExtraRadiusM,
@@ -169,7 +172,7 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
                           X_cam_world_before * (0.5 * (before.p_world_a + before.p_world_b)),
                           scene.t_s - earlier.t_s, params_.exposure_s, &cyl.blur_angle_rad);
       }
-      cylinders_.push_back(cyl);
+      job.cylinders.push_back(cyl);
     }
     // The background (static in the world, about 1.5 m away along the optical axis) is
     // blurred by the camera's own motion.
@@ -194,14 +197,11 @@ void ImageCameras::read(double t_s, const SceneHistory& history, std::vector<Cam
     frame.camera = cam;
     frame.t_capture_s = scene.t_s;
     frame.has_image = true;
-    // Rendered below, the cameras in parallel: each frame's randomness from generators of
-    // its own, seeded here in capture order, so the frames do not depend on the threads.
-    RenderJob& job = next_job();
+    // Each frame's randomness from generators of its own, seeded here in capture order, so the
+    // frames do not depend on the threads.
     job.frame_index = frames.size();
     job.camera = cam;
     job.X_cam_world = X_cam_world;
-    job.tags = tags_;
-    job.cylinders = cylinders_;
     job.settings = settings;
     job.seed = rng_();
     job.effects_seed = effects_on_ ? effects_rng_() : 0u;

@@ -13,7 +13,7 @@ namespace canefollow {
 namespace {
 // Two calves of a walking person differ in yaw by at most about 16 deg (each swings about
 // +-8 deg with the gait, docs/improved-method.md); beyond 20 deg one of them is wrong.
-constexpr double kLegYawDisagreementRad = 20.0 * M_PI / 180.0;
+constexpr double kLegYawDisagreementRad = deg_to_rad(20.0);
 
 const Vec3 kNanVec3(kNan, kNan, kNan);
 

@@ -98,8 +98,6 @@ class ImageCameras {
   std::vector<AutoExposure> exposure_;
   std::vector<double> t_last_frame_s_;
   std::mt19937 effects_rng_;
-  std::vector<RenderTag> tags_;
-  std::vector<RenderCylinder> cylinders_;
   std::optional<FrameSchedule> schedule_;
   std::vector<CameraFrame> last_frame_;  // delivered again while a camera is frozen
   std::vector<RenderJob> jobs_;          // this read's frames to render (reused)
